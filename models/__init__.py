@@ -1,0 +1,1 @@
+"""The model files shipped with pbmva-exudyn (TOML, SI units); see README "Model files"."""
