@@ -1,0 +1,185 @@
+"""Time-varying mesh stiffness of a spur pair, Cai-Hayashi (paper eqs. 2, 3, 5-8).
+
+The mesh position is ``z theta / (2 pi)`` in mesh cycles, ``s`` its fractional part. A
+tooth pair in contact for ``eps`` cycles contributes ``k1(u)`` at ``u`` in [0, 1] along its
+contact; two pairs carry the load while ``s < eps - 1``. The normalised stiffness averages
+exactly 1 over a cycle, so ``K_m = K_ave Kn`` has mean ``K_ave``.
+
+:func:`normalised_stiffness` uses only arithmetic, ``<`` and the two operations of an
+:class:`Ops` object, so that the same code evaluates numpy arrays (:data:`NUMPY_OPS`) or
+records an exudyn symbolic expression (:func:`symbolic_ops`) that the simulator evaluates
+compiled in C++.
+"""
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+#: Contact ratios the one/two pair model covers, ``lower <= eps < upper``.
+CONTACT_RATIO_RANGE = (1.0, 2.0)
+
+
+@dataclass(frozen=True)
+class Ops:
+    """The non-arithmetic operations :func:`normalised_stiffness` needs.
+
+    Attributes
+    ----------
+    mod : callable
+        ``mod(x, y)`` with the sign of ``y`` (numpy semantics).
+    where : callable
+        ``where(cond, a, b)``: ``a`` where ``cond`` holds, else ``b``.
+    """
+
+    mod: Callable
+    where: Callable
+
+
+NUMPY_OPS = Ops(mod=np.mod, where=np.where)
+
+
+def symbolic_ops() -> Ops:
+    """Operations building exudyn symbolic expressions (``exudyn.symbolic``).
+
+    Expressions are only recorded while ``exudyn.symbolic.GetRecording()`` is true
+    (exudyn's default); otherwise they collapse to their current values.
+
+    Returns
+    -------
+    Ops
+
+    Examples
+    --------
+    >>> import exudyn
+    >>> x = exudyn.symbolic.Real('x', 0.0)
+    >>> expr = normalised_stiffness(x, 1.75, symbolic_ops())
+    >>> x.SetValue(3.2)
+    >>> bool(abs(expr.Evaluate() - normalised_stiffness(3.2, 1.75)) < 1e-12)
+    True
+    """
+    import exudyn
+
+    esym = exudyn.symbolic
+
+    def real(value):
+        return value if isinstance(value, esym.Real) else esym.Real(float(value))
+
+    def mod(x, y):
+        # esym.mod is C fmod (sign of x); shift negative remainders like numpy does
+        rem = esym.mod(real(x), real(y))
+        return esym.IfThenElse(rem < 0.0, rem + y, rem)
+
+    def where(cond, a, b):
+        return esym.IfThenElse(real(cond), real(a), real(b))
+
+    return Ops(mod=mod, where=where)
+
+
+def _check_contact_ratio(contact_ratio):
+    lower, upper = CONTACT_RATIO_RANGE
+    if not lower <= contact_ratio < upper:
+        raise ValueError(f"contact_ratio must be in [{lower}, {upper}), got {contact_ratio!r}")
+
+
+def single_pair_stiffness(u, contact_ratio):
+    """Normalised stiffness of one tooth pair, k1(u) = (-1.8 u^2 + 1.8 u + 0.55) / (0.85 eps) [-].
+
+    Parameters
+    ----------
+    u : float or array_like or exudyn symbolic Real
+        Position along the pair's contact, 0 at the start, 1 at the end [-].
+    contact_ratio : float
+        Transverse contact ratio eps [-].
+
+    Examples
+    --------
+    >>> round(single_pair_stiffness(0.5, 1.7), 6)  # peak: 1 / (0.85 eps)
+    0.692042
+    """
+    # 0.85 is the mean of the quadratic on [0, 1]: each pair averages 1/eps over its contact
+    return (-1.8 * u * u + 1.8 * u + 0.55) / (0.85 * contact_ratio)
+
+
+def normalised_stiffness(mesh_position, contact_ratio, ops=NUMPY_OPS):
+    """Normalised mesh stiffness Kn [-] (paper eqs. 2, 3, 5).
+
+    Parameters
+    ----------
+    mesh_position : float or array_like or exudyn symbolic Real
+        ``z theta / (2 pi)`` in mesh cycles, any real [-].
+    contact_ratio : float
+        Transverse contact ratio eps, in :data:`CONTACT_RATIO_RANGE` [-].
+    ops : Ops, optional
+        :data:`NUMPY_OPS` (default) or :func:`symbolic_ops`.
+
+    Returns
+    -------
+    ndarray or exudyn symbolic Real
+        Kn; its mean over one cycle is 1.
+
+    Examples
+    --------
+    >>> round(float(normalised_stiffness(0.1, 1.75)), 4)  # two pairs in contact
+    1.0872
+    """
+    _check_contact_ratio(contact_ratio)
+    s = ops.mod(mesh_position, 1.0)
+    one_pair = single_pair_stiffness(s / contact_ratio, contact_ratio)
+    # the trailing pair entered contact one cycle earlier
+    two_pairs = one_pair + single_pair_stiffness((s + 1.0) / contact_ratio, contact_ratio)
+    return ops.where(s < contact_ratio - 1.0, two_pairs, one_pair)
+
+
+def pairs_in_contact(mesh_position, contact_ratio) -> np.ndarray:
+    """Number of tooth pairs in contact, 1 or 2.
+
+    Parameters
+    ----------
+    mesh_position : float or array_like
+        ``z theta / (2 pi)`` in mesh cycles [-].
+    contact_ratio : float
+        Transverse contact ratio eps, in :data:`CONTACT_RATIO_RANGE` [-].
+
+    Returns
+    -------
+    ndarray of int
+
+    Examples
+    --------
+    >>> pairs_in_contact([0.7, 0.8], 1.75).tolist()
+    [2, 1]
+    """
+    _check_contact_ratio(contact_ratio)
+    s = np.mod(mesh_position, 1.0)
+    return np.where(s < contact_ratio - 1.0, 2, 1)
+
+
+def mesh_stiffness(theta, teeth, contact_ratio, k_ave) -> np.ndarray:
+    """Time-varying mesh stiffness K_m(theta) = K_ave Kn [N/m].
+
+    Parameters
+    ----------
+    theta : float or array_like
+        Rotation angle [rad] of the gear with ``teeth``.
+    teeth : int
+        Tooth number of that gear [-]; the mesh period is 2 pi / teeth.
+    contact_ratio : float
+        Transverse contact ratio eps [-].
+    k_ave : float
+        Average mesh stiffness [N/m], e.g. :attr:`iso6336.IsoMeshStiffness.k_ave`.
+
+    Returns
+    -------
+    ndarray
+        K_m [N/m].
+
+    Examples
+    --------
+    >>> theta = np.linspace(0.0, 2 * np.pi / 50, 10000, endpoint=False)
+    >>> round(float(mesh_stiffness(theta, 50, 1.75, 4.5e8).mean() / 4.5e8), 3)
+    1.0
+    """
+    position = teeth * np.asarray(theta, dtype=float) / (2 * math.pi)
+    return k_ave * np.asarray(normalised_stiffness(position, contact_ratio))
