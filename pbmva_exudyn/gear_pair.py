@@ -1,0 +1,113 @@
+"""A gear mesh of a drivetrain resolved into the numbers its equations need.
+
+:func:`resolve_mesh` turns a :class:`~pbmva_exudyn.components.GearMesh` into a
+:class:`MeshParameters` (base radii, ISO 6336 average stiffness, contact ratio, damping).
+Its :meth:`MeshParameters.contact_force` is the one numpy definition of the mesh force
+that results and tests use; the builder records the same expression for exudyn.
+
+Example
+-------
+>>> from pbmva_exudyn.model_file import load_model
+>>> dt = load_model("models/wind_turbine.toml").drivetrain
+>>> p = resolve_mesh(dt, dt.of_type(GearMesh)[0])
+>>> round(p.contact_ratio, 4)
+1.7415
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import geometry, iso6336, mesh_stiffness
+from .components import Drivetrain, GearMesh
+
+
+@dataclass(frozen=True)
+class MeshParameters:
+    """Resolved gear mesh.
+
+    Attributes
+    ----------
+    name, driver_shaft, driven_shaft : str
+    driver_radius, driven_radius : float
+        Base radii rb [m].
+    driver_teeth : int
+    contact_ratio : float
+    k_ave : float
+        Average mesh stiffness [N/m].
+    damping : float
+        Mesh damping c [Ns/m].
+    equivalent_mass : float
+        m_eq along the line of action [kg].
+    backlash : float
+        [m]
+    constant_stiffness : bool
+    iso : IsoMeshStiffness
+    """
+
+    name: str
+    driver_shaft: str
+    driven_shaft: str
+    driver_radius: float
+    driven_radius: float
+    driver_teeth: int
+    contact_ratio: float
+    k_ave: float
+    damping: float
+    equivalent_mass: float
+    backlash: float
+    constant_stiffness: bool
+    iso: iso6336.IsoMeshStiffness
+
+    @property
+    def natural_frequency(self) -> float:
+        """Mesh mode ``sqrt(K_ave / m_eq) / 2 pi`` of the pair alone [Hz]."""
+        return math.sqrt(self.k_ave / self.equivalent_mass) / (2.0 * math.pi)
+
+    def stiffness(self, theta_driver, ops=mesh_stiffness.NUMPY_OPS):
+        """K_m at the driver angle [N/m]; with symbolic ``ops`` an exudyn expression."""
+        if self.constant_stiffness:
+            return self.k_ave
+        position = self.driver_teeth * theta_driver / (2.0 * math.pi)
+        return self.k_ave * mesh_stiffness.normalised_stiffness(position, self.contact_ratio, ops)
+
+    def deflection(self, theta_a, theta_b):
+        """Line-of-action deflection less backlash [m]."""
+        return self.driver_radius * theta_a - self.driven_radius * theta_b - self.backlash
+
+    def contact_force(self, theta_a, theta_b, omega_a, omega_b):
+        """``F = max(0, K_m delta + c d(delta)/dt)`` [N]; zero while the gap is open."""
+        delta = self.deflection(theta_a, theta_b)
+        rate = self.driver_radius * omega_a - self.driven_radius * omega_b
+        force = self.stiffness(theta_a) * delta + self.damping * rate
+        return np.where(delta > 0.0, np.maximum(force, 0.0), 0.0) if self.backlash else np.maximum(force, 0.0)
+
+
+def resolve_mesh(drivetrain: Drivetrain, mesh: GearMesh, include_absorbers: bool = True) -> MeshParameters:
+    """Numbers of a mesh within its drivetrain (m_eq uses the whole inertia of each shaft)."""
+    driver, driven = drivetrain[mesh.driver], drivetrain[mesh.driven]
+    eps = mesh.contact_ratio
+    if eps is None:
+        eps = geometry.contact_ratio(driver.geometry, driven.geometry)
+    iso = iso6336.iso_mesh_stiffness(driver.geometry, driven.geometry, contact_ratio=eps,
+                                     c_m=mesh.theoretical_factor, c_r=mesh.blank_factor,
+                                     c_b=mesh.basic_rack_factor)
+    rb_a, rb_b = driver.geometry.base_radius, driven.geometry.base_radius
+    j_a = drivetrain.shaft_inertia(driver.shaft, include_absorbers)
+    j_b = drivetrain.shaft_inertia(driven.shaft, include_absorbers)
+    m_eq = 1.0 / (rb_a**2 / j_a + rb_b**2 / j_b)
+    return MeshParameters(
+        name=mesh.name, driver_shaft=driver.shaft, driven_shaft=driven.shaft,
+        driver_radius=rb_a, driven_radius=rb_b, driver_teeth=driver.geometry.teeth,
+        contact_ratio=eps, k_ave=iso.k_ave,
+        damping=2.0 * mesh.damping_ratio * math.sqrt(iso.k_ave * m_eq),
+        equivalent_mass=m_eq, backlash=mesh.backlash,
+        constant_stiffness=mesh.constant_stiffness, iso=iso)
+
+
+def resolve_meshes(drivetrain: Drivetrain, include_absorbers: bool = True) -> list[MeshParameters]:
+    """:func:`resolve_mesh` for every mesh of the drivetrain, in model order."""
+    return [resolve_mesh(drivetrain, m, include_absorbers) for m in drivetrain.of_type(GearMesh)]

@@ -1,0 +1,269 @@
+"""Simulation results: numpy arrays, metrics over the evaluation window, files and plots.
+
+Example
+-------
+>>> from pbmva_exudyn.model_file import load_model
+>>> from pbmva_exudyn.scenarios import nominal
+>>> m = load_model("models/wind_turbine.toml")
+>>> r = nominal(m.drivetrain, m.operating_point, m.controller)
+>>> sorted(r.metrics())[:3]
+['contact_force_max_N', 'contact_force_mean_N', 'contact_force_min_N']
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import components as c
+from .gear_pair import MeshParameters
+
+
+def write_atomic(path, write):
+    """Call ``write(tmp_path)`` then rename onto ``path``, so a reader never sees half a file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def write_json(path, data):
+    """Write JSON atomically (numpy scalars and arrays allowed)."""
+    def encode(obj):
+        if isinstance(obj, np.ndarray):
+            return obj.tolist()
+        if isinstance(obj, np.generic):
+            return obj.item()
+        raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+    def write(tmp):
+        with open(tmp, "w") as f:
+            json.dump(data, f, indent=2, default=encode)
+            f.write("\n")
+    write_atomic(path, write)
+
+
+@dataclass
+class Result:
+    """Time histories of one scenario run.
+
+    Attributes
+    ----------
+    scenario : str
+        ``"nominal"`` or ``"runup"``.
+    time : ndarray
+        [s]
+    angles, speeds : dict of ndarray
+        Per shaft (and TMD) [rad], [rad/s].
+    meshes : list of MeshParameters
+    contact_force : dict of ndarray
+        Per mesh [N].
+    transmission_error : dict of ndarray
+        ``rb_b theta_b - rb_a theta_a`` per mesh (paper eq. 1) [m].
+    transmitted_torque : dict of ndarray
+        Mesh torque on the driven gear ``rb_b F`` [Nm].
+    drive_torque : dict of ndarray
+        Torque of each motor or speed source on its shaft [Nm].
+    load_torque : dict of ndarray
+        Braking torque of each load [Nm].
+    absorber_torque : dict of ndarray
+        Per shaft: sum of the magnetic spring torques, plus the TMD reaction [Nm].
+    drive_shaft : str
+    window : (float, float)
+        Evaluation window [s].
+    settings : dict
+        Step, gains, operating point, solve time and the like (JSON-ready).
+    """
+
+    scenario: str
+    drivetrain: c.Drivetrain
+    time: np.ndarray
+    angles: dict
+    speeds: dict
+    meshes: list
+    contact_force: dict
+    transmission_error: dict
+    transmitted_torque: dict
+    drive_torque: dict
+    load_torque: dict
+    absorber_torque: dict
+    drive_shaft: str
+    window: tuple
+    settings: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_raw(cls, raw, system, scenario, drive_shaft, window, settings) -> Result:
+        """Derive forces and torques from a :class:`~pbmva_exudyn.builder.RawSolution`."""
+        dt: c.Drivetrain = system.drivetrain
+        t, q, w = raw.time, raw.angles, raw.speeds
+        force, te, torque = {}, {}, {}
+        for p in system.meshes:
+            a, b = p.driver_shaft, p.driven_shaft
+            force[p.name] = p.contact_force(q[a], q[b], w[a], w[b])
+            te[p.name] = p.driven_radius * q[b] - p.driver_radius * q[a]
+            torque[p.name] = p.driven_radius * force[p.name]
+        drive = dict(raw.source_torques)
+        for m in dt.of_type(c.SpeedController):
+            kp, ki = m.gains(dt.reflected_inertia(m.shaft))
+            ref = f"{m.name}.reference"
+            drive[m.name] = (system.initial.drive_torques.get(m.name, 0.0) + ki * (q[ref] - q[m.shaft])
+                             + kp * (w[ref] - w[m.shaft]))
+        loads = {ld.name: ld.at(t) for ld in dt.of_type(c.LoadTorque)}
+        absorber = {}
+        for s in dt.of_type(c.MagneticSpring):
+            absorber[s.shaft] = absorber.get(s.shaft, 0.0) + s.torque(q[s.shaft])
+        for d in dt.of_type(c.TunedMassDamper):
+            reaction = d.stiffness * (q[d.name] - q[d.shaft]) + d.damping * (w[d.name] - w[d.shaft])
+            absorber[d.shaft] = absorber.get(d.shaft, 0.0) + reaction
+        settings = dict(settings, steps=raw.steps, solve_time_s=raw.solve_time)
+        return cls(scenario, dt, t, q, w, list(system.meshes), force, te, torque, drive, loads, absorber,
+                   drive_shaft, tuple(window), settings)
+
+    @property
+    def mesh(self) -> MeshParameters:
+        """The first mesh (the only one of a single pair)."""
+        return self.meshes[0]
+
+    def in_window(self) -> np.ndarray:
+        """Boolean mask of the samples in the evaluation window."""
+        t0, t1 = self.window
+        return (self.time >= t0 - 1e-12) & (self.time <= t1 + 1e-12)
+
+    def contact_loss_fraction(self, mesh: str | None = None) -> float:
+        """Share of the window with the teeth apart (F = 0) [-]."""
+        f = self.contact_force[mesh or self.mesh.name][self.in_window()]
+        return float(np.mean(f <= 0.0))
+
+    def order_amplitudes(self, signal, orders, shaft: str | None = None):
+        """Amplitudes and phases of ``orders`` of a windowed signal in a shaft's angle domain.
+
+        Returns
+        -------
+        OrderSpectrum
+            Sine convention: the signal holds ``amplitude sin(order theta + phase)``.
+        """
+        from .order_analysis import order_amplitudes
+
+        k = self.in_window()
+        shaft = shaft or self.drive_shaft
+        return order_amplitudes(self.time[k], np.asarray(signal)[k], self.angles[shaft][k], orders)
+
+    def metrics(self, mesh: str | None = None, orders=None) -> dict:
+        """Window metrics of the contact force and transmitted torque (JSON-ready, SI units)."""
+        name = mesh or self.mesh.name
+        k = self.in_window()
+        f, tq = self.contact_force[name][k], self.transmitted_torque[name][k]
+        out = {
+            "contact_force_mean_N": float(f.mean()), "contact_force_p2p_N": float(np.ptp(f)),
+            "contact_force_rms_N": float(np.sqrt(np.mean((f - f.mean()) ** 2))),
+            "contact_force_min_N": float(f.min()), "contact_force_max_N": float(f.max()),
+            "transmitted_torque_mean_Nm": float(tq.mean()), "transmitted_torque_p2p_Nm": float(np.ptp(tq)),
+            "transmission_error_p2p_m": float(np.ptp(self.transmission_error[name][k])),
+            "contact_loss_fraction": self.contact_loss_fraction(name),
+        }
+        if orders is None:
+            orders = self.default_orders(name)
+        if orders and self.scenario == "nominal":
+            spectrum = self.order_amplitudes(self.contact_force[name], orders)
+            out["order_amplitudes_N"] = {str(int(o) if float(o).is_integer() else o): float(a)
+                                         for o, a in zip(spectrum.orders, spectrum.amplitude)}
+        return out
+
+    def default_orders(self, mesh: str | None = None) -> list:
+        """The first three mesh orders per revolution of the drive shaft."""
+        p = next(m for m in self.meshes if m.name == (mesh or self.mesh.name))
+        ratio = self.drivetrain.speed_ratios(self.drive_shaft)[p.driver_shaft]
+        first = p.driver_teeth * ratio
+        return [first * k for k in (1, 2, 3)]
+
+    def power_balance(self) -> dict:
+        """Mean powers over the window [W].
+
+        ``drive_in + parametric = load_out + dissipated + stored`` holds for an exact
+        solution. ``parametric`` is the work of the stiffness variation ``(1/2) dK/dt delta^2``:
+        the mesh force acts along the line of action only (as in the paper), so a stiffness
+        that changes with the mesh phase feeds energy into the vibration that no drive
+        torque supplies. ``stored`` is the change of kinetic and elastic energy.
+        """
+        k = self.in_window()
+        t = self.time[k]
+        duration = t[-1] - t[0]
+
+        def mean(x):
+            return float(np.trapezoid(np.broadcast_to(x, self.time.shape)[k], t) / duration)
+
+        def change(x):
+            return float((x[k][-1] - x[k][0]) / duration)
+
+        dt, q, w = self.drivetrain, self.angles, self.speeds
+        drive = sum(mean(self.drive_torque[d.name] * w[d.shaft]) for d in dt.of_type(c.SpeedController, c.SpeedSource))
+        drive += sum(mean(s.torque(q[s.shaft]) * w[s.shaft]) for s in dt.of_type(c.MagneticSpring))
+        load = sum(mean(self.load_torque[ld.name] * w[ld.shaft]) for ld in dt.of_type(c.LoadTorque))
+        dissipated = parametric = stored = 0.0
+        for p in self.meshes:
+            a, b = p.driver_shaft, p.driven_shaft
+            rate = p.driver_radius * w[a] - p.driven_radius * w[b]
+            delta = p.deflection(q[a], q[b])
+            contact = self.contact_force[p.name] > 0
+            stiffness = p.stiffness(q[a])
+            elastic = np.where(contact, 0.5 * stiffness * delta**2, 0.0)
+            dissipated += mean(np.where(contact, p.damping * rate**2, 0.0))
+            parametric += change(elastic) - mean(np.where(contact, stiffness * delta * rate, 0.0))
+            stored += change(elastic)
+        for s in dt.of_type(c.ShaftSpring):
+            dissipated += mean(s.damping * (w[s.shaft_a] - w[s.shaft_b]) ** 2)
+            stored += change(0.5 * s.stiffness * (q[s.shaft_a] - q[s.shaft_b]) ** 2)
+        for d in dt.of_type(c.TunedMassDamper):
+            dissipated += mean(d.damping * (w[d.name] - w[d.shaft]) ** 2)
+            stored += change(0.5 * d.stiffness * (q[d.name] - q[d.shaft]) ** 2 + 0.5 * d.inertia * w[d.name] ** 2)
+        stored += sum(change(0.5 * dt.shaft_inertia(s) * w[s] ** 2) for s in dt.shafts)
+        return {"drive_in_W": drive, "parametric_W": parametric, "load_out_W": load,
+                "dissipated_W": dissipated, "stored_W": stored}
+
+    def summary(self) -> dict:
+        """Metrics plus the run's settings, as written to the JSON summary."""
+        return {"scenario": self.scenario, "model": self.drivetrain.name, **self.metrics(),
+                "window_s": list(self.window), **self.settings}
+
+    def arrays(self) -> dict:
+        """Flat dict of every time history, keyed ``kind/name`` (as in the NPZ file)."""
+        out = {"time": self.time}
+        for kind in ("angles", "speeds", "contact_force", "transmission_error", "transmitted_torque",
+                     "drive_torque", "load_torque", "absorber_torque"):
+            for name, values in getattr(self, kind).items():
+                out[f"{kind}/{name}"] = np.broadcast_to(values, self.time.shape)
+        return out
+
+    def save_npz(self, path):
+        """All time histories to a compressed NPZ (atomic write)."""
+        write_atomic(path, lambda tmp: np.savez_compressed(tmp, **self.arrays()))
+
+    def save_json(self, path):
+        """:meth:`summary` to JSON (atomic write)."""
+        write_json(path, self.summary())
+
+    def plot(self, path=None, ax=None, signal: str = "contact_force", label: str | None = None):
+        """Time series of a signal of the first mesh (contact force by default, paper Fig. 5).
+
+        For a run-up the x axis is the drive-shaft speed [rpm] as well as the time.
+        """
+        from .plots import plot_time_series
+
+        return plot_time_series(self, path=path, ax=ax, signal=signal, label=label)
+
+
+def speed_rpm(omega):
+    """rad/s -> rpm."""
+    return np.asarray(omega) * 60.0 / (2.0 * math.pi)

@@ -1,0 +1,203 @@
+"""The virtual experiments: a run-up (paper Figs. 4, 5, 9) and the nominal point (Fig. 7).
+
+Both take the plant (gears, inertias, absorbers) and add their drive and load, start from
+static equilibrium, choose the step from the highest frequency of interest, solve, and
+return a :class:`~pbmva_exudyn.results.Result`.
+
+Example
+-------
+>>> from pbmva_exudyn.model_file import load_model
+>>> m = load_model("models/wind_turbine.toml")
+>>> r = nominal(m.drivetrain, m.operating_point, m.controller)
+>>> round(r.metrics()["contact_force_mean_N"] / 33255.6, 3)
+1.0
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import components as c
+from .builder import build
+from .gear_pair import resolve_meshes
+from .modal import linear_modes
+from .results import Result
+from .settings import ControllerSettings, OperatingPoint, RunupSettings, SolverSettings
+from .statics import static_state
+
+SETTLING_DECAY = math.log(1e3)
+"""Transients are taken as decayed after they fell by 1e3 (ln 1000 time constants)."""
+
+
+class ScenarioError(ValueError):
+    """Scenario options that cannot give a meaningful result."""
+
+
+def _check_operating_point(plant: c.Drivetrain, op: OperatingPoint):
+    for key, shaft in (("drive_shaft", op.drive_shaft), ("load_shaft", op.load_shaft)):
+        if shaft not in plant.shafts:
+            raise ScenarioError(f"{key} {shaft!r} is not a shaft of {plant.name!r} (shafts: {plant.shafts})")
+    if not op.speed > 0:
+        raise ScenarioError(f"speed must be > 0 rpm, got {op.speed_rpm:g} rpm")
+    if op.load_torque < 0:
+        raise ScenarioError(f"load torque must be >= 0 Nm, got {op.load_torque:g} Nm")
+
+
+def nominal_drivetrain(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSettings = ControllerSettings()):
+    """Plant + PI speed-controlled motor on the drive shaft + load torque (paper Fig. 7).
+
+    Returns
+    -------
+    (Drivetrain, dict)
+        The drivetrain and the controller gains used (``kp_Nms_per_rad``, ``ki_Nm_per_rad``,
+        ``bandwidth_Hz``).
+    """
+    _check_operating_point(plant, op)
+    motor = c.SpeedController("motor", op.drive_shaft, c.SpeedProfile.constant(op.speed), controller.bandwidth,
+                              controller.damping_ratio, controller.kp, controller.ki)
+    dt = plant.replace(add=(motor, c.LoadTorque("load", op.load_shaft, op.load_torque)))
+    kp, ki = motor.gains(dt.reflected_inertia(op.drive_shaft))
+    return dt, {"kp_Nms_per_rad": kp, "ki_Nm_per_rad": ki, "bandwidth_Hz": controller.bandwidth,
+                "damping_ratio": controller.damping_ratio}
+
+
+def runup_drivetrain(plant: c.Drivetrain, op: OperatingPoint, runup: RunupSettings = RunupSettings(),
+                     controller: ControllerSettings | None = None):
+    """Plant + speed ramp on the drive shaft + constant load (paper Fig. 4).
+
+    With ``controller`` the ramp is the reference of a PI-controlled motor (as the
+    validation run-ups of Fig. 9), otherwise an ideal speed source (Fig. 5).
+    """
+    _check_operating_point(plant, op)
+    if not runup.end_speed > 0 or not runup.ramp_time > 0:
+        raise ScenarioError(f"run-up needs end speed > 0 and ramp time > 0, got {runup}")
+    profile = c.SpeedProfile.ramp(runup.end_speed, runup.ramp_time)
+    load = c.LoadTorque("load", op.load_shaft, op.load_torque)
+    if controller is None:
+        return plant.replace(add=(c.SpeedSource("source", op.drive_shaft, profile), load)), {}
+    motor = c.SpeedController("motor", op.drive_shaft, profile, controller.bandwidth, controller.damping_ratio,
+                              controller.kp, controller.ki)
+    dt = plant.replace(add=(motor, load))
+    kp, ki = motor.gains(dt.reflected_inertia(op.drive_shaft))
+    return dt, {"kp_Nms_per_rad": kp, "ki_Nm_per_rad": ki, "bandwidth_Hz": controller.bandwidth,
+                "damping_ratio": controller.damping_ratio}
+
+
+def frequencies_of_interest(drivetrain: c.Drivetrain, drive_shaft: str, max_speed: float, mesh_harmonics: int):
+    """``(highest natural frequency, highest mesh harmonic)`` at ``max_speed`` [Hz]."""
+    modes = linear_modes(drivetrain)
+    ratios = drivetrain.speed_ratios(drive_shaft)
+    mesh = max((p.driver_teeth * ratios[p.driver_shaft] * max_speed / (2 * math.pi)
+                for p in resolve_meshes(drivetrain)), default=0.0)
+    return float(np.max(modes.frequencies, initial=0.0)), mesh_harmonics * mesh
+
+
+def choose_step(drivetrain: c.Drivetrain, drive_shaft: str, max_speed: float, solver: SolverSettings) -> float:
+    """Default step, or check a given one, from the highest frequency of interest [s].
+
+    Raises
+    ------
+    ScenarioError
+        When a given step leaves fewer than ``solver.steps_per_period`` steps per period of
+        the highest natural frequency (the mesh mode).
+    """
+    if solver.steps_per_period < 20:
+        raise ScenarioError(f"steps_per_period must be >= 20, got {solver.steps_per_period}")
+    natural, mesh = frequencies_of_interest(drivetrain, drive_shaft, max_speed, solver.mesh_harmonics)
+    if solver.step is None:
+        return 1.0 / (solver.steps_per_period * max(natural, mesh))
+    if not solver.step > 0:
+        raise ScenarioError(f"step must be > 0 s, got {solver.step:g}")
+    if solver.step * natural * 20 > 1.0:
+        raise ScenarioError(f"step {solver.step:g} s is too large for the {natural:.1f} Hz mode: "
+                            f"at least 20 steps a period need a step <= {1 / (20 * natural):.3g} s")
+    return solver.step
+
+
+def settling_time(drivetrain: c.Drivetrain, drive_shaft: str) -> float:
+    """Time for the vibration modes, with the drive shaft held, to decay by 1e3 [s].
+
+    The drive's own slow mode is not counted: the scenario starts in static equilibrium at
+    the operating speed, so it is hardly excited.
+    """
+    modes = linear_modes(drivetrain, grounded=(drive_shaft,))
+    rates = modes.decay_rates[modes.frequencies > 0]
+    if rates.size and np.min(rates) <= 0:
+        raise ScenarioError(f"drivetrain {drivetrain.name!r} has an undamped mode: it never settles")
+    return float(SETTLING_DECAY / np.min(rates)) if rates.size else 0.0
+
+
+def _solve(dt, drive_shaft, speed, max_speed, end_time, solver, scenario, window, extra):
+    if solver.formulation == "linear":
+        # the linear element has K_ave: statics and results must use the same stiffness
+        dt = dt.with_constant_stiffness()
+    step = choose_step(dt, drive_shaft, max_speed, solver)
+    system = build(dt, static_state(dt, drive_shaft, speed), solver.formulation)
+    raw = system.solve(end_time, step, solver.spectral_radius, solver.output_every)
+    return Result.from_raw(raw, system, scenario, drive_shaft, window,
+                           dict(extra, step_s=step, formulation=solver.formulation))
+
+
+def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSettings = ControllerSettings(),
+            solver: SolverSettings = SolverSettings(), *, revolutions: int = 2, settle_time: float | None = None,
+            end_time: float | None = None) -> Result:
+    """Quasi-steady operation at a speed and load (the optimisation's virtual experiment).
+
+    Parameters
+    ----------
+    plant : Drivetrain
+        Gears, inertias, absorbers; no drives or loads.
+    op : OperatingPoint
+    controller : ControllerSettings
+    solver : SolverSettings
+    revolutions : int
+        Whole drive-shaft revolutions in the evaluation window [-].
+    settle_time : float, optional
+        Time before the window [s]; by default :func:`settling_time`.
+    end_time : float, optional
+        Simulated time [s]; by default settle time + window. The window is the last
+        ``revolutions`` revolutions before ``end_time``.
+
+    Raises
+    ------
+    ScenarioError
+        For a non-physical operating point, or an end time that leaves no settled window.
+    """
+    dt, gains = nominal_drivetrain(plant, op, controller)
+    if revolutions < 1:
+        raise ScenarioError(f"revolutions must be >= 1, got {revolutions}")
+    settle = settling_time(dt, op.drive_shaft) if settle_time is None else settle_time
+    window = revolutions * 2 * math.pi / op.speed
+    needed = settle + window
+    if end_time is None:
+        end_time = needed
+    elif end_time < needed * (1 - 1e-9):
+        raise ScenarioError(f"end time {end_time:g} s is shorter than the settling time {settle:.4g} s plus "
+                            f"the {revolutions}-revolution window {window:.4g} s (= {needed:.4g} s)")
+    extra = dict(gains, speed_rpm=op.speed_rpm, load_torque_Nm=op.load_torque, settle_time_s=settle,
+                 revolutions=revolutions)
+    return _solve(dt, op.drive_shaft, op.speed, op.speed, end_time, solver, "nominal",
+                  (end_time - window, end_time), extra)
+
+
+def runup(plant: c.Drivetrain, op: OperatingPoint, runup: RunupSettings = RunupSettings(),
+          solver: SolverSettings = SolverSettings(), controller: ControllerSettings | None = None) -> Result:
+    """Run-up from rest to ``runup.end_speed`` under the load of ``op``.
+
+    Parameters
+    ----------
+    plant : Drivetrain
+    op : OperatingPoint
+        Drive and load shafts and the load torque (its speed is not used).
+    runup : RunupSettings
+    solver : SolverSettings
+    controller : ControllerSettings, optional
+        Speed-controlled motor following the ramp instead of an ideal speed source.
+    """
+    dt, gains = runup_drivetrain(plant, op, runup, controller)
+    end_time = runup.ramp_time + runup.hold_time
+    extra = dict(gains, end_speed_rpm=runup.end_speed * 60 / (2 * math.pi), ramp_time_s=runup.ramp_time,
+                 load_torque_Nm=op.load_torque)
+    return _solve(dt, op.drive_shaft, 0.0, runup.end_speed, end_time, solver, "runup", (0.0, end_time), extra)

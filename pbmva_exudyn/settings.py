@@ -1,0 +1,169 @@
+"""Settings of scenarios and designs: operating point, controller, run-up, solver, absorber
+and TMD design. Plain dataclasses, SI units.
+
+Example
+-------
+>>> op = OperatingPoint(drive_shaft="fast", speed=104.72, load_shaft="slow", load_torque=15e3)
+>>> round(op.speed_rpm)
+1000
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+RPM = 2.0 * math.pi / 60.0
+"""One rpm in rad/s."""
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """Where the drivetrain runs: speed of the drive shaft and load on the load shaft.
+
+    Parameters
+    ----------
+    drive_shaft : str
+        Shaft with the speed source or controlled motor-generator (and the absorber).
+    speed : float
+        Drive shaft speed [rad/s].
+    load_shaft : str
+    load_torque : float
+        Reaction torque on the load shaft [Nm], positive braking.
+    """
+
+    drive_shaft: str
+    speed: float
+    load_shaft: str
+    load_torque: float
+
+    @property
+    def speed_rpm(self) -> float:
+        """Drive shaft speed [rpm]."""
+        return self.speed / RPM
+
+    def scaled(self, speed_fraction: float = 1.0, torque_fraction: float = 1.0) -> OperatingPoint:
+        """The same point at a fraction of its speed and torque (50-100 % sweeps)."""
+        return dataclasses.replace(self, speed=self.speed * speed_fraction,
+                                   load_torque=self.load_torque * torque_fraction)
+
+
+@dataclass(frozen=True)
+class ControllerSettings:
+    """PI speed controller tuning (see :class:`~pbmva_exudyn.components.SpeedController`).
+
+    Parameters
+    ----------
+    bandwidth : float
+        [Hz]
+    damping_ratio : float
+        [-]
+    kp, ki : float, optional
+        Explicit gains [Nms/rad], [Nm/rad].
+    """
+
+    bandwidth: float = 2.0
+    damping_ratio: float = 1.0
+    kp: float | None = None
+    ki: float | None = None
+
+
+@dataclass(frozen=True)
+class RunupSettings:
+    """Speed ramp of a run-up.
+
+    Parameters
+    ----------
+    end_speed : float
+        Final drive shaft speed [rad/s].
+    ramp_time : float
+        Time of the ramp from rest [s].
+    hold_time : float
+        Time at the end speed after the ramp [s].
+    """
+
+    end_speed: float = 1250 * RPM
+    ramp_time: float = 4.0
+    hold_time: float = 0.0
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Time integration (exudyn generalized-alpha) settings.
+
+    Parameters
+    ----------
+    step : float, optional
+        Fixed step [s]; by default from :func:`pbmva_exudyn.scenarios.default_step`.
+    steps_per_period : int
+        Steps per period of the highest frequency of interest [-] (at least 20).
+    mesh_harmonics : int
+        Harmonics of the mesh frequency counted as "of interest" [-]. The Cai-Hayashi
+        stiffness jumps where one and two tooth pairs alternate, so its spectrum falls only as
+        1/n: 12 harmonics at 20 steps each resolve the contact-force peak-to-peak to 1 %.
+    spectral_radius : float
+        Generalized-alpha numerical damping at infinite frequency [-].
+    formulation : str
+        ``"symbolic"`` (compiled user functions, default), ``"python"`` (plain Python user
+        functions, a cross-check) or ``"linear"`` (constant stiffness mesh as a linear
+        element, no contact loss: the engine's floor and modal checks).
+    output_every : int
+        Store every n-th step [-].
+    """
+
+    step: float | None = None
+    steps_per_period: int = 20
+    mesh_harmonics: int = 12
+    spectral_radius: float = 0.9
+    formulation: str = "symbolic"
+    output_every: int = 1
+
+
+@dataclass(frozen=True)
+class AbsorberSettings:
+    """Where and how a PBMVA is designed.
+
+    Parameters
+    ----------
+    shaft : str
+        Shaft that carries the magnetic springs.
+    orders : tuple of int
+        Candidate orders (pole pairs) [-].
+    aspect_ratio : float
+        k_AR of paper eq. 11: axial length over air-gap radius [-].
+    max_amplitude : float
+        Upper bound of each spring amplitude in the optimisation [Nm].
+    include_rotor_inertia : bool
+        Add the sized rotor inertia (eq. 11) to the shaft in the simulation.
+    """
+
+    shaft: str
+    orders: tuple[int, ...] = (25, 50, 75)
+    aspect_ratio: float = 1.0
+    max_amplitude: float = 10e3
+    include_rotor_inertia: bool = True
+
+
+@dataclass(frozen=True)
+class TmdSettings:
+    """Den Hartog TMD design, and named fixed variants (the paper's values).
+
+    Parameters
+    ----------
+    shaft : str
+    target_order : float
+        Order tuned for at the operating speed [-].
+    inertia : float, optional
+        J_TMD [kg m^2]; or give ``mass_ratio``.
+    mass_ratio : float, optional
+        mu = J_TMD / J_primary [-].
+    variants : dict
+        name -> (inertia [kg m^2], stiffness [Nm/rad], damping [Nms/rad]).
+    """
+
+    shaft: str
+    target_order: float
+    inertia: float | None = None
+    mass_ratio: float | None = None
+    variants: dict = dataclasses.field(default_factory=dict)
