@@ -74,6 +74,21 @@ class MeshParameters:
         position = self.driver_teeth * theta_driver / (2.0 * math.pi)
         return self.k_ave * mesh_stiffness.normalised_stiffness(position, self.contact_ratio, ops)
 
+    def stiffness_summary(self, samples: int = 4000) -> dict:
+        """ISO 6336 and Cai-Hayashi numbers of the mesh (JSON-ready, unit-suffixed keys)."""
+        theta = np.linspace(0.0, 2.0 * math.pi / self.driver_teeth, samples, endpoint=False)
+        k_m = np.broadcast_to(self.stiffness(theta), theta.shape)
+        iso = self.iso
+        return {"mesh": self.name, "contact_ratio": self.contact_ratio, "k_ave_N_per_m": self.k_ave,
+                "k_min_N_per_m": float(k_m.min()), "k_max_N_per_m": float(k_m.max()),
+                "k_mean_N_per_m": float(k_m.mean()),
+                "single_stiffness_N_per_mm_um": iso.single_stiffness, "mesh_stiffness_N_per_mm_um": iso.mesh_stiffness,
+                "theoretical_single_stiffness_N_per_mm_um": iso.c_th, "c_m": iso.c_m, "c_r": iso.c_r, "c_b": iso.c_b,
+                "cos_beta": iso.cos_beta, "face_width_m": iso.face_width,
+                "base_radius_driver_m": self.driver_radius, "base_radius_driven_m": self.driven_radius,
+                "equivalent_mass_kg": self.equivalent_mass, "damping_Ns_per_m": self.damping,
+                "natural_frequency_Hz": self.natural_frequency}
+
     def deflection(self, theta_a, theta_b):
         """Line-of-action deflection less backlash [m]."""
         return self.driver_radius * theta_a - self.driven_radius * theta_b - self.backlash

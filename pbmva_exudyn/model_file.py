@@ -200,11 +200,11 @@ def _elements(tables):
                                d.get("rotor_inertia_kg_m2", 0.0))
 
 
-def _check_references(reader, drivetrain, tables):
+def _check_references(reader, tables):
     """Names that must point at shafts or gears of the drivetrain."""
-    shafts = set(drivetrain.shafts)
-    gears = {g.name for g in drivetrain.of_type(c.Gear)}
-    for kind, keys in (("inertia", ("shaft",)), ("magnetic_spring", ("shaft",)), ("shaft_spring", ("shaft_a", "shaft_b"))):
+    shafts = {d["shaft"] for kind in ("gear", "inertia") for d in tables.get(kind, [])}
+    gears = {d["name"] for d in tables.get("gear", [])}
+    for kind, keys in (("magnetic_spring", ("shaft",)), ("shaft_spring", ("shaft_a", "shaft_b"))):
         for i, d in enumerate(tables.get(kind, [])):
             for key in keys:
                 if d[key] not in shafts:
@@ -252,12 +252,12 @@ def parse_model(text: str, path: str = "<string>") -> Model:
     tables = {k: reader.array(k, v) if k in _ARRAYS else reader.table(k, v, k) for k, v in raw.items()}
     variants = {name: reader.table("tmd_variant", v, f"tmd.variants.{name}")
                 for name, v in tables.get("tmd", {}).get("variants", {}).items()}
+    _check_references(reader, tables)
     try:
         drivetrain = c.Drivetrain(tables["model"]["name"], tuple(_elements(tables)),
                                   tables["model"].get("description", ""))
     except ValueError as err:
         reader.fail("(drivetrain)", _MISSING, str(err))
-    _check_references(reader, drivetrain, tables)
     _check_contact_ratios(reader, drivetrain, tables)
     op = tables["operating_point"]
     operating_point = OperatingPoint(op["drive_shaft"], op["speed_rpm"] * RPM, op["load_shaft"], op["load_torque_Nm"])
