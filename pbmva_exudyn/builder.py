@@ -206,7 +206,7 @@ class BuiltSystem:
     def _add_rotor(self, name, inertia, angle, speed):
         ei, mbs = self.ei, self.mbs
         node = mbs.AddNode(ei.Node1D(referenceCoordinates=[0.0], initialCoordinates=[angle], initialVelocities=[speed]))
-        mbs.AddObject(ei.ObjectRotationalMass1D(nodeNumber=node, physicsInertia=inertia))
+        mbs.AddObject(ei.ObjectRotationalMass1D(nodeNumber=node, inertia=inertia))
         self.nodes[name] = node
         self.markers[name] = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=0))
         output = self.exu.OutputVariableType
@@ -311,15 +311,17 @@ class BuiltSystem:
         settings.timeIntegration.adaptiveStep = False
         settings.solution.file.write = False
         settings.solution.sensors.writePeriod = step * output_every * (1 - 1e-9)
-        exu.SetWriteToConsole(False)
+        printing = exu.config.printToConsole
+        exu.config.printToConsole = False
+        solver = exu.MainSolverImplicitSecondOrder()
         started = _time.perf_counter()
         try:
-            ok = exu.SolveDynamic(self.mbs, settings, storeSolver=False)
-            cause = "Newton iteration did not converge"
+            ok = solver.SolveSystem(self.mbs, settings)
+            cause = _failure_cause(solver)
         except Exception as err:  # exudyn raises plain RuntimeErrors from C++
-            ok, cause = False, str(err).strip().splitlines()[-1] if str(err).strip() else type(err).__name__
+            ok, cause = False, " ".join(str(err).split()) or type(err).__name__
         finally:
-            exu.SetWriteToConsole(True)
+            exu.config.printToConsole = printing
         elapsed = _time.perf_counter() - started
         reached = self.mbs.systemData.GetTime()
         if not ok:
@@ -334,6 +336,20 @@ class BuiltSystem:
                 raise SolverError(float(t[np.argmax(bad)]), f"the angle of {name!r} became NaN or infinite")
         sources = {name: -self.mbs.GetSensorStoredData(s)[:, 1] for name, s in self._source_sensors.items()}
         return RawSolution(t, angles, speeds, sources, steps, elapsed)
+
+
+def _failure_cause(solver) -> str:
+    """Why generalized-alpha stopped, from its convergence flags."""
+    conv = solver.conv
+    if conv.massMatrixNotInvertible:
+        return "the mass matrix is not invertible (a shaft without inertia?)"
+    if conv.linearSolverFailed:
+        return "the Jacobian is singular"
+    if conv.newtonSolutionDiverged:
+        return f"the Newton iteration diverged (residual {conv.lastResidual:.3g}): the motion grows without bound"
+    if not conv.newtonConverged:
+        return f"the Newton iteration did not converge (residual {conv.lastResidual:.3g})"
+    return solver.GetErrorString().strip() or "unknown"
 
 
 def build(drivetrain: c.Drivetrain, initial: InitialState, formulation: str = "symbolic") -> BuiltSystem:

@@ -57,13 +57,15 @@ def _solver(args):
 
 def _plant_with_absorber(model, args):
     """The model's plant with the absorber chosen by --absorber / --tmd / --none."""
-    from . import absorbers
-
     plant = model.drivetrain
     if getattr(args, "absorber", None):
-        plant = plant.replace(add=absorbers.load_absorber(args.absorber, model))
+        from .absorbers import load_absorber
+
+        plant = plant.replace(add=load_absorber(args.absorber, model))
     elif getattr(args, "tmd", None):
-        plant = plant.replace(add=[absorbers.tmd_for_model(model, variant=args.tmd).element()])
+        from .absorbers import tmd_for_model
+
+        plant = plant.replace(add=[tmd_for_model(model, variant=args.tmd).element()])
     return plant
 
 

@@ -173,20 +173,33 @@ class Result:
             "transmission_error_p2p_m": float(np.ptp(self.transmission_error[name][k])),
             "contact_loss_fraction": self.contact_loss_fraction(name),
         }
-        if orders is None:
-            orders = self.default_orders(name)
-        if orders and self.scenario == "nominal":
-            spectrum = self.order_amplitudes(self.contact_force[name], orders)
-            out["order_amplitudes_N"] = {str(int(o) if float(o).is_integer() else o): float(a)
-                                         for o, a in zip(spectrum.orders, spectrum.amplitude)}
+        if self.scenario == "nominal":
+            shaft = self.order_shaft(name)
+            orders = self.default_orders(name) if orders is None else orders
+            revolutions = (self.angles[shaft][k][-1] - self.angles[shaft][k][0]) / (2 * math.pi)
+            # a shaft trapped in an absorber's potential has no angle domain, and orders need
+            # at least one whole revolution of their shaft in the window
+            if np.all(np.diff(self.angles[shaft][k]) >= 0) and revolutions >= 1.0 - 1e-6:
+                spectrum = self.order_amplitudes(self.contact_force[name], orders, shaft)
+                out["order_amplitudes_N"] = {f"{o:g}": float(a) for o, a in zip(spectrum.orders, spectrum.amplitude)}
+            else:
+                out["order_amplitudes_N"] = None
+            out["order_shaft"] = shaft
         return out
 
-    def default_orders(self, mesh: str | None = None) -> list:
-        """The first three mesh orders per revolution of the drive shaft."""
+    def order_shaft(self, mesh: str | None = None) -> str:
+        """Shaft whose revolutions count the orders of a mesh: the drive shaft when the mesh
+        orders are whole numbers there (a single stage), else the mesh's driver shaft."""
         p = next(m for m in self.meshes if m.name == (mesh or self.mesh.name))
         ratio = self.drivetrain.speed_ratios(self.drive_shaft)[p.driver_shaft]
-        first = p.driver_teeth * ratio
-        return [first * k for k in (1, 2, 3)]
+        return self.drive_shaft if float(p.driver_teeth * ratio).is_integer() else p.driver_shaft
+
+    def default_orders(self, mesh: str | None = None) -> list:
+        """The first three mesh orders per revolution of :meth:`order_shaft`."""
+        p = next(m for m in self.meshes if m.name == (mesh or self.mesh.name))
+        shaft = self.order_shaft(mesh)
+        first = p.driver_teeth * self.drivetrain.speed_ratios(shaft)[p.driver_shaft]
+        return [round(first * k, 9) for k in (1, 2, 3)]
 
     def power_balance(self) -> dict:
         """Mean powers over the window [W].
