@@ -122,6 +122,21 @@ def _spring_torque(kit, spring: c.MagneticSpring):
     return spring_torque
 
 
+def _active_torque(kit, active: c.ActiveRippleCancellation):
+    """Coordinate spring user function of the drive's cancelling torque (angle and speed)."""
+    w0, w1 = active.fade_start * active.crossover_speed, active.crossover_speed
+
+    def active_torque(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
+        ramp = (w1 - velocity) / (w1 - w0)
+        gain = kit.where(velocity < w0, kit.real(1.0), kit.where(velocity > w1, kit.real(0.0), ramp))
+        total = kit.real(0.0)
+        for n, b, psi in zip(active.orders, active.amplitudes, active.phases):
+            limit = 2 * math.pi * active.torque_bandwidth / n
+            total = total + kit.where(velocity < limit, b * kit.sin(n * displacement + psi), kit.real(0.0))
+        return -gain * total
+    return active_torque
+
+
 def _symbolic(mbs, function, name, item_type, vector_size=None):
     """Record ``function`` as an exudyn symbolic user function.
 
@@ -283,6 +298,13 @@ class BuiltSystem:
                                      "ObjectConnectorCoordinateSpringDamper")
         self.mbs.AddObject(self.ei.CoordinateSpringDamper(
             markerNumbers=[self.ground, self.markers[spring.shaft]], stiffness=0.0, damping=0.0,
+            springForceUserFunction=torque))
+
+    def _add_ActiveRippleCancellation(self, active: c.ActiveRippleCancellation):
+        torque = self._user_function(_active_torque(self._kit, active), "springForceUserFunction",
+                                     "ObjectConnectorCoordinateSpringDamper")
+        self.mbs.AddObject(self.ei.CoordinateSpringDamper(
+            markerNumbers=[self.ground, self.markers[active.shaft]], stiffness=0.0, damping=0.0,
             springForceUserFunction=torque))
 
     def _add_TunedMassDamper(self, tmd: c.TunedMassDamper):

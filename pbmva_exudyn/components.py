@@ -286,6 +286,55 @@ class MagneticSpring:
 
 
 @dataclass(frozen=True)
+class ActiveRippleCancellation:
+    """Low-speed active torque ripple suppression by a motor-generator (paper Fig. 9c).
+
+    The drive adds ``g(w) sum_n B_n sin(n theta + psi_n)`` to its torque, for each order
+    whose frequency ``n w / 2 pi`` lies within the drive's torque bandwidth. ``g`` is 1 up
+    to ``fade_start`` times the crossover speed and falls linearly to 0 at the crossover:
+    above it the passive PBMVA acts alone.
+
+    Parameters
+    ----------
+    name, shaft : str
+    orders : tuple of int
+    amplitudes : tuple of float
+        B_n [Nm].
+    phases : tuple of float
+        psi_n [rad].
+    crossover_speed : float
+        Shaft speed above which the drive stops cancelling [rad/s].
+    torque_bandwidth : float
+        Highest torque frequency the drive can produce [Hz].
+    fade_start : float
+        Start of the fade as a fraction of the crossover speed [-].
+    """
+
+    name: str
+    shaft: str
+    orders: tuple
+    amplitudes: tuple
+    phases: tuple
+    crossover_speed: float
+    torque_bandwidth: float = 500.0
+    fade_start: float = 0.8
+
+    def gain(self, speed):
+        """g(w) [-]."""
+        w0, w1 = self.fade_start * self.crossover_speed, self.crossover_speed
+        return np.clip((w1 - np.asarray(speed)) / (w1 - w0), 0.0, 1.0)
+
+    def torque(self, theta, speed):
+        """Torque the drive adds at angle ``theta`` and speed ``speed`` [Nm]."""
+        theta, speed = np.asarray(theta), np.asarray(speed)
+        total = np.zeros(np.broadcast(theta, speed).shape)
+        for n, b, psi in zip(self.orders, self.amplitudes, self.phases):
+            within = n * np.abs(speed) / (2 * math.pi) <= self.torque_bandwidth
+            total = total + np.where(within, b * np.sin(n * theta + psi), 0.0)
+        return self.gain(speed) * total
+
+
+@dataclass(frozen=True)
 class TunedMassDamper:
     """Torsional TMD: an inertia tied to a shaft by a spring and a damper."""
 
@@ -297,9 +346,9 @@ class TunedMassDamper:
 
 
 Element = (Inertia | Gear | ShaftSpring | GearMesh | SpeedSource | SpeedController | LoadTorque
-           | MagneticSpring | TunedMassDamper)
+           | MagneticSpring | ActiveRippleCancellation | TunedMassDamper)
 _ELEMENTS_ON_SHAFT = (Inertia, Gear, SpeedSource, SpeedController, LoadTorque, MagneticSpring,
-                      TunedMassDamper)
+                      ActiveRippleCancellation, TunedMassDamper)
 
 
 @dataclass(frozen=True)

@@ -124,6 +124,8 @@ class Result:
         absorber = {}
         for s in dt.of_type(c.MagneticSpring):
             absorber[s.shaft] = absorber.get(s.shaft, 0.0) + s.torque(q[s.shaft])
+        for a in dt.of_type(c.ActiveRippleCancellation):
+            drive[a.name] = a.torque(q[a.shaft], w[a.shaft])
         for d in dt.of_type(c.TunedMassDamper):
             reaction = d.stiffness * (q[d.name] - q[d.shaft]) + d.damping * (w[d.name] - w[d.shaft])
             absorber[d.shaft] = absorber.get(d.shaft, 0.0) + reaction
@@ -221,7 +223,8 @@ class Result:
             return float((x[k][-1] - x[k][0]) / duration)
 
         dt, q, w = self.drivetrain, self.angles, self.speeds
-        drive = sum(mean(self.drive_torque[d.name] * w[d.shaft]) for d in dt.of_type(c.SpeedController, c.SpeedSource))
+        drive = sum(mean(self.drive_torque[d.name] * w[d.shaft])
+                    for d in dt.of_type(c.SpeedController, c.SpeedSource, c.ActiveRippleCancellation))
         drive += sum(mean(s.torque(q[s.shaft]) * w[s.shaft]) for s in dt.of_type(c.MagneticSpring))
         load = sum(mean(self.load_torque[ld.name] * w[ld.shaft]) for ld in dt.of_type(c.LoadTorque))
         dissipated = parametric = stored = 0.0

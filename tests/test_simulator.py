@@ -74,8 +74,11 @@ def test_mean_force_follows_the_operating_point(fraction):
 
 
 def _absorbed_plant():
+    # the active part is fading at 1000 rpm (gain 0.45) and only order 25 is within its bandwidth
+    active = c.ActiveRippleCancellation("active", "fast", (25, 50), (300.0, 200.0), (0.5, 1.0),
+                                        crossover_speed=1100 * RPM, torque_bandwidth=500.0)
     return PLANT.replace(add=[c.MagneticSpring("n25", "fast", 1500.0, 25, 3.6, rotor_inertia=0.05),
-                              c.TunedMassDamper("tmd", "fast", 0.5, 2.0e6, 500.0)])
+                              c.TunedMassDamper("tmd", "fast", 0.5, 2.0e6, 500.0), active])
 
 
 def test_symbolic_and_python_user_functions_agree():
@@ -85,6 +88,11 @@ def test_symbolic_and_python_user_functions_agree():
     np.testing.assert_allclose(a.contact_force["stage"], b.contact_force["stage"], rtol=1e-9, atol=1e-6)
     np.testing.assert_allclose(a.absorber_torque["fast"], b.absorber_torque["fast"], rtol=1e-9, atol=1e-6)
     assert a.settings["solve_time_s"] < b.settings["solve_time_s"]
+    active = a.drivetrain["active"]
+    assert active.gain(OP.speed) == pytest.approx(0.4545, abs=1e-3)
+    k = a.in_window()
+    expected = active.gain(a.speeds["fast"]) * 300.0 * np.sin(25 * a.angles["fast"] + 0.5)
+    np.testing.assert_allclose(a.drive_torque["active"][k], expected[k], rtol=1e-9, atol=1e-9)
 
 
 def test_power_balance_over_the_window():
