@@ -263,25 +263,20 @@ class BuiltSystem:
             objectNumber=constraint, outputVariableType=self.exu.OutputVariableType.Force, storeInternal=True))
 
     def _add_SpeedController(self, s: c.SpeedController):
-        ei, mbs, kit = self.ei, self.mbs, self._kit
-        kp, ki = s.gains(self.drivetrain.reflected_inertia(s.shaft))
-        reference = f"{s.name}.reference"
-        # the reference rotor's inertia only loads its constraint; any positive value works
-        self._add_rotor(reference, 1.0, self.initial.angles[s.shaft], s.profile.speed(0.0))
-        times, speeds = s.profile.times, s.profile.speeds
-        options = {"offset": float(s.profile.speed(0.0))}
-        if len(times) > 1:
-            def reference_speed(mbs, t, itemNumber, lOffset):
-                return _piecewise(kit, t, times, speeds)
-            options["offsetUserFunction_t"] = self._user_function(
-                reference_speed, "offsetUserFunction_t", "ObjectConnectorCoordinate")
-        mbs.AddObject(ei.CoordinateConstraint(markerNumbers=[self.ground, self.markers[reference]],
-                                              velocityLevel=True, **options))
-        mbs.AddObject(ei.CoordinateSpringDamper(markerNumbers=[self.markers[s.shaft], self.markers[reference]],
-                                                stiffness=ki, damping=kp))
-        preload = self.initial.drive_torques.get(s.name, 0.0)
-        if preload:
-            mbs.AddLoad(ei.LoadCoordinate(markerNumber=self.markers[s.shaft], load=preload))
+        # a spring-damper to ground whose force is the PI law: no reference node, no constraint
+        kit, times, speeds = self._kit, s.profile.times, s.profile.speeds
+        gains = s.gains(self.drivetrain.reflected_inertia(s.shaft))
+        preload, angle0 = self.initial.drive_torques.get(s.name, 0.0), self.initial.angles[s.shaft]
+        reference = (lambda t: _piecewise(kit, t, times, speeds, integral=True),
+                     lambda t: _piecewise(kit, t, times, speeds))
+
+        def motor_torque(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
+            return -s.torque(t, displacement, velocity, gains, preload, angle0, reference)
+
+        torque = self._user_function(motor_torque, "springForceUserFunction", "ObjectConnectorCoordinateSpringDamper")
+        self.mbs.AddObject(self.ei.CoordinateSpringDamper(
+            markerNumbers=[self.ground, self.markers[s.shaft]], stiffness=0.0, damping=0.0,
+            springForceUserFunction=torque))
 
     def _add_LoadTorque(self, load: c.LoadTorque):
         options = {"load": -load.torque}

@@ -229,6 +229,18 @@ class SpeedController:
         ki = reflected_inertia * w_c**2 if self.ki is None else self.ki
         return kp, ki
 
+    def torque(self, t, theta, omega, gains, preload=0.0, angle0=0.0, reference=None):
+        """Motor torque [Nm] at time ``t``, shaft angle ``theta`` [rad] and speed ``omega`` [rad/s].
+
+        The integral of the speed error is the reference angle ``angle0 + int w_ref dt``
+        minus the shaft angle, so the controller needs no state of its own. ``reference``
+        is ``(angle(t), speed(t))`` of the profile; by default the profile's numpy methods
+        (the builder passes symbolic ones).
+        """
+        angle, speed = reference or (self.profile.angle, self.profile.speed)
+        kp, ki = gains
+        return preload + ki * (angle0 + angle(t) - theta) + kp * (speed(t) - omega)
+
 
 @dataclass(frozen=True)
 class LoadTorque:

@@ -67,9 +67,10 @@ def symbolic_ops() -> Ops:
         return value if isinstance(value, esym.Real) else esym.Real(float(value))
 
     def mod(x, y):
-        # esym.mod is C fmod (sign of x); shift negative remainders like numpy does
-        rem = esym.mod(real(x), real(y))
-        return esym.IfThenElse(rem < 0.0, rem + y, rem)
+        # floor gives numpy's sign convention (esym.mod is C fmod) in one node, which matters
+        # because the expression tree evaluates every use of the result again
+        x = real(x)
+        return x - y * esym.floor(x / y)
 
     def where(cond, a, b):
         return esym.IfThenElse(real(cond), real(a), real(b))
@@ -126,9 +127,13 @@ def normalised_stiffness(mesh_position, contact_ratio, ops=NUMPY_OPS):
     """
     _check_contact_ratio(contact_ratio)
     s = ops.mod(mesh_position, 1.0)
-    one_pair = single_pair_stiffness(s / contact_ratio, contact_ratio)
-    # the trailing pair entered contact one cycle earlier
-    two_pairs = one_pair + single_pair_stiffness((s + 1.0) / contact_ratio, contact_ratio)
+    # k1(s/eps) and k1(s/eps) + k1((s+1)/eps) as quadratics in s, in Horner form: the
+    # simulator evaluates this expression every time step, each use of s costs a mod
+    scale = 1.0 / (0.85 * contact_ratio)
+    a1, a2 = 1.8 / contact_ratio, -1.8 / contact_ratio**2
+    one_pair = scale * (0.55 + s * (a1 + a2 * s))
+    # the trailing pair entered contact one cycle earlier: k1((s+1)/eps) added
+    two_pairs = scale * (1.1 + a1 + a2 + s * (2.0 * (a1 + a2) + 2.0 * a2 * s))
     return ops.where(s < contact_ratio - 1.0, two_pairs, one_pair)
 
 

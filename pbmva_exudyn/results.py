@@ -116,10 +116,8 @@ class Result:
             torque[p.name] = p.driven_radius * force[p.name]
         drive = dict(raw.source_torques)
         for m in dt.of_type(c.SpeedController):
-            kp, ki = m.gains(dt.reflected_inertia(m.shaft))
-            ref = f"{m.name}.reference"
-            drive[m.name] = (system.initial.drive_torques.get(m.name, 0.0) + ki * (q[ref] - q[m.shaft])
-                             + kp * (w[ref] - w[m.shaft]))
+            drive[m.name] = m.torque(t, q[m.shaft], w[m.shaft], m.gains(dt.reflected_inertia(m.shaft)),
+                                     system.initial.drive_torques.get(m.name, 0.0), system.initial.angles[m.shaft])
         loads = {ld.name: ld.at(t) for ld in dt.of_type(c.LoadTorque)}
         absorber = {}
         for s in dt.of_type(c.MagneticSpring):
