@@ -69,11 +69,11 @@ def _plant_with_absorber(model, args):
     return plant
 
 
-def _print_table(rows, out=sys.stdout):
+def _print_table(rows):
     width = max(len(k) for k, _ in rows)
     for key, value in rows:
         text = f"{value:.6g}" if isinstance(value, float) else str(value)
-        print(f"  {key:<{width}}  {text}", file=out)
+        print(f"  {key:<{width}}  {text}")
 
 
 def cmd_stiffness(args):
@@ -86,12 +86,12 @@ def cmd_stiffness(args):
     summaries = [p.stiffness_summary() for p in resolve_meshes(model.drivetrain)]
     for s in summaries:
         print(f"{model.name}: mesh {s['mesh']}")
-        _print_table([("contact ratio [-]", s["contact_ratio"]),
-                      ("c' single stiffness [N/(mm um)]", s["single_stiffness_N_per_mm_um"]),
-                      ("c_gamma_alpha mesh stiffness [N/(mm um)]", s["mesh_stiffness_N_per_mm_um"]),
-                      ("K_ave [N/um]", s["k_ave_N_per_m"] / 1e6),
+        _print_table([("contact ratio [-]", f"{s['contact_ratio']:.4f}"),
+                      ("c' single stiffness [N/(mm um)]", f"{s['single_stiffness_N_per_mm_um']:.4f}"),
+                      ("c_gamma_alpha mesh stiffness [N/(mm um)]", f"{s['mesh_stiffness_N_per_mm_um']:.4f}"),
+                      ("K_ave [N/um]", f"{s['k_ave_N_per_m'] / 1e6:.2f}"),
                       ("K_m min / max [N/um]", f"{s['k_min_N_per_m'] / 1e6:.2f} / {s['k_max_N_per_m'] / 1e6:.2f}"),
-                      ("mesh mode of the pair [Hz]", s["natural_frequency_Hz"])])
+                      ("mesh mode of the pair alone [Hz]", f"{s['natural_frequency_Hz']:.1f}")])
     if args.json:
         write_json(args.json, summaries[0] if len(summaries) == 1 else {"meshes": summaries})
     if args.plot:
