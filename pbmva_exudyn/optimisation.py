@@ -1,0 +1,406 @@
+"""PBMVA design by optimisation over order configurations (paper sec. 3, Fig. 6, Table 3).
+
+For each configuration (a set of spring orders) the amplitudes and phases minimise a
+cost of the ``nominal`` scenario, by default the contact-force peak-to-peak, from the hot
+start (:mod:`~pbmva_exudyn.hot_start`). The decision variables are scaled: amplitude
+``A / max_amplitude`` in [0, 1] and phase ``(phi - phi_start) / pi`` in [-1, 1], a full
+turn centred on the start, so every backend sees a box and the phase needs no wrap.
+
+Independent evaluations run in parallel: the configurations (one optimiser thread each,
+simulations on the executor), DE generations and NOMAD blocks. The optimisers are
+deterministic for a seed and every evaluation is logged as it finishes, so a resumed
+run replays the logged path and simulates only new points.
+
+Example
+-------
+>>> from pbmva_exudyn.model_file import load_model
+>>> result = optimise(load_model("models/wind_turbine.toml"), combinations=[(25,)], budget=30,
+...                   progress=False)  # doctest: +SKIP
+>>> result.configurations[0].reduction_percent  # doctest: +SKIP
+44.2
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import multiprocessing
+import sys
+import time
+from concurrent.futures import FIRST_EXCEPTION, CancelledError, ProcessPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
+from dataclasses import dataclass, field
+
+import numpy as np
+from tqdm import tqdm
+
+from . import backends
+from .absorbers import PbmvaDesign
+from .evaluation_log import COSTS, DesignProblem, EvaluationLog, Evaluator, Stopped, design_key, record_key
+from .hot_start import METHODS, fourier_start, influence_map, probe_designs
+
+DEFAULT_BUDGET = 120
+"""Evaluations per configuration by default [-]."""
+
+
+class OptionError(ValueError):
+    """A bad optimisation option; the message names the option and its value."""
+
+    def __init__(self, option, value, problem):
+        self.option, self.value = option, value
+        super().__init__(f"{option} = {value!r}: {problem}")
+
+
+_KEY_DECIMALS = 12
+"""Scaled variables are rounded to this many decimals (6e-9 Nm, 3e-12 rad) before evaluation."""
+
+
+class BudgetExhausted(Exception):
+    """The configuration has used its evaluation budget."""
+
+
+def configurations(orders, combinations="all") -> list:
+    """Order configurations to design.
+
+    Parameters
+    ----------
+    orders : sequence of int
+        Candidate orders.
+    combinations : str or sequence
+        ``"all"`` (every non-empty subset, singles first), ``"singles"``, a list of order
+        tuples, or the CLI text form ``"25;25+50"``.
+
+    Example
+    -------
+    >>> configurations([25, 50, 75])
+    [(25,), (50,), (75,), (25, 50), (25, 75), (50, 75), (25, 50, 75)]
+    >>> configurations([25, 50], "25;25+50")
+    [(25,), (25, 50)]
+    """
+    orders = check_orders(orders)
+    if combinations == "all":
+        return [s for k in range(1, len(orders) + 1) for s in itertools.combinations(orders, k)]
+    if combinations == "singles":
+        return [(n,) for n in orders]
+    if isinstance(combinations, str):
+        try:
+            combinations = [[int(v) for v in part.split("+")] for part in combinations.split(";") if part.strip()]
+        except ValueError:
+            raise OptionError("combinations", combinations, "must be 'all', 'singles' or a list like "
+                              "'25;25+50'") from None
+    if not combinations:
+        raise OptionError("combinations", combinations, "no configuration given")
+    result = []
+    for conf in combinations:
+        conf = check_orders(conf, "combinations")
+        missing = [n for n in conf if n not in orders]
+        if missing:
+            raise OptionError("combinations", list(conf), f"orders {missing} are not candidate orders {list(orders)}")
+        result.append(conf)
+    return result
+
+
+def check_orders(orders, option="orders") -> tuple:
+    """Orders as a tuple of distinct integers >= 1, or :class:`OptionError`."""
+    try:
+        values = tuple(orders)
+    except TypeError:
+        raise OptionError(option, orders, "must be a list of integers >= 1") from None
+    if not values or not all(isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n >= 1
+                             for n in values):
+        raise OptionError(option, list(values), "must be a non-empty list of integers >= 1")
+    if len(set(values)) != len(values):
+        raise OptionError(option, list(values), "an order is given twice")
+    return tuple(int(n) for n in values)
+
+
+@dataclass
+class ConfigurationResult:
+    """The optimised PBMVA of one configuration.
+
+    Attributes
+    ----------
+    orders : tuple of int
+    design : PbmvaDesign
+    cost : float
+        Cost of the design [N or Nm].
+    original_cost : float
+        Cost of the original system [N or Nm].
+    metrics : dict
+        Window metrics of the design (contact force p2p [N], ...).
+    starts : dict
+        ``"influence"`` / ``"fourier"`` -> ``{"design", "cost", "reduction_percent"}``.
+    evaluations : int
+        Distinct designs the optimiser asked for (the budget counts these) [-].
+    simulations : int
+        Of those, the ones simulated in this run (the rest came from the log) [-].
+    wall_time_s : float
+        [s]
+    message : str
+        How the backend ended.
+    """
+
+    orders: tuple
+    design: PbmvaDesign
+    cost: float
+    original_cost: float
+    metrics: dict
+    starts: dict
+    evaluations: int
+    simulations: int
+    wall_time_s: float
+    message: str
+
+    @property
+    def reduction_percent(self) -> float:
+        """``100 (1 - cost / original_cost)`` [%]."""
+        return reduction(self.cost, self.original_cost)
+
+
+@dataclass
+class OptimisationResult:
+    """All configurations of one study, with the original system and the influence map."""
+
+    problem: DesignProblem
+    cost_name: str
+    original_cost: float
+    original_metrics: dict
+    influence: object
+    configurations: list = field(default_factory=list)
+    simulations: int = 0
+    replayed: int = 0
+    wall_time_s: float = 0.0
+
+    @property
+    def best(self) -> ConfigurationResult:
+        """The configuration with the lowest cost."""
+        return min(self.configurations, key=lambda r: r.cost)
+
+
+def reduction(cost, original_cost) -> float:
+    """Ripple reduction ``100 (1 - cost / original)`` [%]."""
+    return 100.0 * (1.0 - cost / original_cost)
+
+
+class _Objective:
+    """Scaled variables -> cost / original cost for one configuration; keeps the best and the budget."""
+
+    def __init__(self, evaluator, orders, start_phases, max_amplitude, original_cost, budget):
+        self.evaluator, self.orders, self.start_phases = evaluator, orders, start_phases
+        self.max_amplitude, self.original_cost, self.budget = max_amplitude, original_cost, budget
+        self.seen = set()
+        self.best_cost, self.best_record = math.inf, None
+
+    def physical(self, x):
+        """``(orders, amplitudes [Nm], phases [rad])`` of scaled ``x``."""
+        # scipy's DE hands x0 back through its own scaling, an ulp off: rounding keeps the cache key
+        x = np.round(np.asarray(x, dtype=float), _KEY_DECIMALS)
+        amplitudes = tuple(float(np.clip(a, 0.0, 1.0)) * self.max_amplitude for a in x[0::2])
+        phases = tuple(math.remainder(p0 + math.pi * float(u), 2.0 * math.pi)
+                       for p0, u in zip(self.start_phases, x[1::2]))
+        return self.orders, amplitudes, phases
+
+    def scaled(self, amplitudes):
+        """Scaled vector of amplitudes [Nm] at the start phases."""
+        return np.ravel([[a / self.max_amplitude, 0.0] for a in amplitudes])
+
+    def map(self, xs):
+        designs = [self.physical(x) for x in xs]
+        keys = [design_key(*d) for d in designs]
+        new = [k for k in dict.fromkeys(keys) if k not in self.seen]
+        allowed = self.seen | set(new[:self.budget - len(self.seen)])
+        designs = [d for d, k in zip(designs, keys) if k in allowed]
+        records = self.evaluator.evaluate(designs)
+        self.seen = allowed
+        for r in records:
+            cost = self.evaluator.cost(r)
+            if self.best_record is None or cost < self.best_cost:
+                self.best_cost, self.best_record = cost, r
+        if len(designs) < len(keys):
+            raise BudgetExhausted
+        return [self.evaluator.cost(r) / self.original_cost for r in records]
+
+    def __call__(self, x):
+        return self.map([x])[0]
+
+
+def _check_options(backend, budget, cost, tolerance, workers, max_amplitude, hot_start, speed_rpm, torque_Nm):
+    def number(value, low, strict):
+        return (isinstance(value, (int, float, np.number)) and not isinstance(value, bool) and math.isfinite(value)
+                and (value > low if strict else value >= low))
+
+    if backend not in backends.BACKENDS:
+        raise OptionError("backend", backend, f"unknown backend (known: {', '.join(backends.BACKENDS)})")
+    if not isinstance(budget, (int, np.integer)) or isinstance(budget, bool) or budget < 1:
+        raise OptionError("budget", budget, "must be an integer >= 1 (evaluations per configuration)")
+    if cost not in COSTS:
+        raise OptionError("cost", cost, f"unknown cost (known: {', '.join(COSTS)})")
+    if not number(tolerance, 0.0, True):
+        raise OptionError("tolerance", tolerance, "must be a finite number > 0")
+    if not hasattr(workers, "submit") and (not isinstance(workers, (int, np.integer)) or workers < 1):
+        raise OptionError("workers", workers, "must be an integer >= 1 or a concurrent.futures Executor")
+    if not number(max_amplitude, 0.0, True):
+        raise OptionError("max_amplitude", max_amplitude, "the amplitude bound must be a finite number > 0 [Nm]")
+    if hot_start not in METHODS:
+        raise OptionError("hot_start", hot_start, f"unknown method (known: {', '.join(METHODS)})")
+    if speed_rpm is not None and not number(speed_rpm, 0.0, True):
+        raise OptionError("speed_rpm", speed_rpm, "must be a finite speed > 0 [rpm]")
+    if torque_Nm is not None and not number(torque_Nm, 0.0, False):
+        raise OptionError("torque_Nm", torque_Nm, "must be a finite load torque >= 0 [Nm]")
+
+
+def _progress_bar(enabled, total):
+    return tqdm(total=total, unit="eval", desc="PBMVA design", file=sys.stderr, dynamic_ncols=True,
+                disable=not (enabled and sys.stderr.isatty()))
+
+
+def _executor(workers):
+    """``(executor or None, whether this module owns it)``."""
+    if hasattr(workers, "submit"):
+        return workers, False
+    if workers == 1:
+        return None, False
+    # forkserver: the optimiser threads are already running when the pool starts its workers
+    return ProcessPoolExecutor(int(workers), mp_context=multiprocessing.get_context("forkserver")), True
+
+
+def optimise(model, orders=None, combinations="all", *, backend: str = "scipy", budget: int | None = None,
+             seed: int = 0, tolerance: float = 1e-3, cost: str = "contact_force_p2p", workers=1,
+             log_path=None, resume: bool = False, progress: bool = True, hot_start: str = "influence",
+             max_amplitude: float | None = None, include_rotor_inertia: bool | None = None,
+             speed_rpm: float | None = None, torque_Nm: float | None = None,
+             on_evaluation=None) -> OptimisationResult:
+    """Optimise a PBMVA for every configuration of candidate orders.
+
+    Parameters
+    ----------
+    model : Model
+        A loaded model file; its ``[absorber]`` gives shaft, orders, k_AR, amplitude bound
+        and the rotor-inertia switch.
+    orders : sequence of int, optional
+        Candidate orders [-] (default: the model's).
+    combinations : str or sequence
+        See :func:`configurations`.
+    backend : {"scipy", "scipy-de", "nomad"}
+        Nelder-Mead with restarts, differential evolution, or NOMAD 4.
+    budget : int, optional
+        Distinct evaluations per configuration [-] (default :data:`DEFAULT_BUDGET`).
+    seed : int
+    tolerance : float
+        Convergence tolerance, scaled variables and relative cost [-].
+    cost : {"contact_force_p2p", "transmitted_torque_p2p", "contact_force_rms"}
+    workers : int or concurrent.futures.Executor
+        1: everything in this process; N > 1: a process pool of N; or any executor
+        (e.g. dask's ``client.get_executor()``).
+    log_path : str or Path, optional
+        JSON-lines evaluation log.
+    resume : bool
+        Continue from the records in ``log_path`` instead of starting it afresh.
+    progress : bool
+        tqdm bar on stderr (only when stderr is a terminal).
+    hot_start : {"influence", "fourier"}
+        Start of the optimisers; both starts are evaluated and reported.
+    max_amplitude : float, optional
+        Amplitude bound [Nm] (default: the model's).
+    include_rotor_inertia : bool, optional
+        Simulate the eq. 11 rotor inertias (default: the model's).
+    speed_rpm, torque_Nm : float, optional
+        Operating point other than the model's [rpm], [Nm].
+    on_evaluation : callable, optional
+        ``on_evaluation(record)`` after each new simulation is logged; raising stops the run.
+
+    Returns
+    -------
+    OptimisationResult
+
+    Raises
+    ------
+    OptionError
+        (a ValueError) for a bad option, before anything is simulated.
+    KeyboardInterrupt
+        When interrupted; the log keeps every finished evaluation.
+    """
+    start_time = time.perf_counter()
+    budget = DEFAULT_BUDGET if budget is None else budget
+    max_amplitude = model.absorber.max_amplitude if max_amplitude is None else max_amplitude
+    _check_options(backend, budget, cost, tolerance, workers, max_amplitude, hot_start, speed_rpm, torque_Nm)
+    orders = check_orders(model.absorber.orders if orders is None else orders)
+    confs = configurations(orders, combinations)
+    problem = DesignProblem.from_model(model, orders, speed_rpm=speed_rpm, torque_Nm=torque_Nm,
+                                       include_rotor_inertia=include_rotor_inertia)
+    options = backends.BackendOptions(seed=int(seed), tolerance=float(tolerance))
+    executor, own_pool = _executor(workers)
+    total = 1 + 2 * len(orders) + len(confs) * (1 + budget)
+    with EvaluationLog(log_path, problem.fingerprint, resume) as log, _progress_bar(progress, total) as bar:
+        evaluator = Evaluator(problem, log, executor, bar, on_evaluation, cost)
+        try:
+            result = _study(evaluator, problem, confs, backend, budget, max_amplitude, hot_start, options)
+        except BaseException:
+            evaluator.stop()
+            raise
+        finally:
+            if own_pool:
+                executor.shutdown(wait=True, cancel_futures=True)
+    result.simulations, result.replayed = evaluator.simulations, evaluator.replayed
+    result.wall_time_s = time.perf_counter() - start_time
+    return result
+
+
+def _study(evaluator, problem, confs, backend, budget, max_amplitude, hot_start, options):
+    original = evaluator.evaluate([((), (), ())])[0]
+    original_cost = evaluator.cost(original)
+    if not math.isfinite(original_cost):
+        raise RuntimeError(f"the original system could not be simulated: {original['error']}")
+    influence = influence_map(problem, original, evaluator.evaluate(probe_designs(problem, original, max_amplitude)))
+    result = OptimisationResult(problem, evaluator.cost_name, original_cost, original["metrics"], influence)
+
+    def one(conf):
+        t0 = time.perf_counter()
+        starts = {"influence": influence.start(conf, max_amplitude),
+                  "fourier": fourier_start(problem, original, conf, max_amplitude)}
+        objective = _Objective(evaluator, conf, starts[hot_start][1], max_amplitude, original_cost, budget)
+        x0 = objective.scaled(starts[hot_start][0])
+        # the chosen start as the objective maps it, so the optimiser's first call is a cache hit
+        starts[hot_start] = objective.physical(x0)[1:]
+        records = dict(zip(starts, evaluator.evaluate([(conf, *s) for s in starts.values()])))
+        options_conf = dataclasses.replace(options, amplitude_mask=(True, False) * len(conf))
+        try:
+            message = backends.run(backend, objective, x0, [0.0, -1.0] * len(conf), [1.0, 1.0] * len(conf),
+                                   options_conf)
+        except BudgetExhausted:
+            message = "budget spent"
+        best = objective.best_record
+        keys = objective.seen | {record_key(r) for r in records.values()}
+        return ConfigurationResult(
+            conf, _design(problem, best), objective.best_cost, original_cost, best["metrics"],
+            {k: {"design": _design(problem, r), "cost": evaluator.cost(r),
+                 "reduction_percent": reduction(evaluator.cost(r), original_cost)} for k, r in records.items()},
+            len(objective.seen), len(keys - evaluator.log.loaded), time.perf_counter() - t0, message)
+
+    if evaluator.executor is None or len(confs) == 1:
+        result.configurations = [one(conf) for conf in confs]
+    else:
+        result.configurations = _in_threads(one, confs, evaluator)
+    return result
+
+
+def _design(problem, record):
+    return problem.design(record["orders"], record["amplitudes_Nm"], record["phases_rad"])
+
+
+def _in_threads(function, items, evaluator):
+    """``[function(item) for item in items]``, one thread each; the first failure stops them all."""
+    with ThreadPoolExecutor(len(items), thread_name_prefix="pbmva-configuration") as threads:
+        futures = [threads.submit(function, item) for item in items]
+        try:
+            wait(futures, return_when=FIRST_EXCEPTION)
+        except BaseException:  # interrupted while waiting
+            evaluator.stop()
+            raise
+        if any(f.done() and f.exception() is not None for f in futures):
+            evaluator.stop()
+            wait(futures)
+            errors = [f.exception() for f in futures if f.exception() is not None]
+            raise next((e for e in errors if not isinstance(e, (Stopped, CancelledError))), errors[0])
+        return [f.result() for f in futures]
