@@ -129,6 +129,9 @@ def _write_csv(path, rows):
     write_atomic(path, write)
 
 
+_TITLES = {"nominal": "Nominal point", "resonance": "Mesh resonance"}
+
+
 def _validation(model, problem, design, out):
     """Original vs best PBMVA at the study's point and at the mesh resonance speed (Fig. 8)."""
     op = problem.operating_point
@@ -143,7 +146,7 @@ def _validation(model, problem, design, out):
         summary[name] = {"speed_rpm": rpm, "contact_force_p2p_N": p2p,
                          "reduction_percent": reduction(p2p["pbmva"], p2p["original"])}
         plot_comparison(results, out / f"validation_{name}.png",
-                        title=f"{name} point, {rpm:.0f} rpm: contact-force p2p {p2p['original'] / 1e3:.1f} -> "
+                        title=f"{_TITLES[name]}, {rpm:.0f} rpm: contact-force p2p {p2p['original'] / 1e3:.1f} -> "
                               f"{p2p['pbmva'] / 1e3:.1f} kN")
     return summary
 
