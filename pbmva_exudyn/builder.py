@@ -81,10 +81,13 @@ class _Kit:
             self.sin, self.max = esym.sin, esym.max
             self.where = self.mesh_ops.where
             self.real = lambda v: v if isinstance(v, esym.Real) else esym.Real(float(v))
+            # one vector node: the expression tree evaluates the scalar once, not per component
+            self.scaled = lambda value, factors: value * esym.Vector([float(f) for f in factors])
         else:
             self.mesh_ops = NUMPY_OPS
             self.sin, self.max, self.where = math.sin, max, lambda cond, a, b: a if cond else b
             self.real = float
+            self.scaled = lambda value, factors: [value * f for f in factors]
 
 
 def _piecewise(kit, t, times, values, integral=False):
@@ -111,7 +114,7 @@ def _mesh_force(kit, p: MeshParameters):
         force = kit.max(kit.real(0.0), p.stiffness(q[0], kit.mesh_ops) * delta + p.damping * rate)
         if p.backlash:
             force = kit.where(delta > 0.0, force, kit.real(0.0))
-        return [-p.driver_radius * force, p.driven_radius * force]
+        return kit.scaled(force, (-p.driver_radius, p.driven_radius))
     return mesh_force
 
 

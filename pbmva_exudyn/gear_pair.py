@@ -100,6 +100,33 @@ class MeshParameters:
         force = self.stiffness(theta_a) * delta + self.damping * rate
         return np.where(delta > 0.0, np.maximum(force, 0.0), 0.0) if self.backlash else np.maximum(force, 0.0)
 
+    def switch_forces(self, theta_a, theta_b, omega_a, omega_b) -> np.ndarray:
+        """Contact force on both sides of every stiffness jump between the samples [N].
+
+        K_m jumps where one and two tooth pairs alternate, so the force jumps there and its
+        extremes sit at the jumps, between time steps. The states are smooth, so they are
+        interpolated linearly to the instant the mesh position crosses the switch and the
+        force is evaluated just before and just after it. Peak-to-peak values then converge
+        with the integration error instead of with where the samples fall.
+        """
+        if self.constant_stiffness:
+            return np.empty(0)
+        eps = self.contact_ratio
+        position = self.driver_teeth * np.asarray(theta_a) / (2.0 * math.pi)
+        forces = []
+        # switches at s = eps - 1 (two pairs -> one) and s = 0 (one -> two)
+        for offset in (eps - 1.0, 0.0):
+            cycle = np.floor(position - offset)
+            i = np.nonzero(cycle[1:] != cycle[:-1])[0]
+            target = np.maximum(cycle[i], cycle[i + 1]) + offset
+            w = (target - position[i]) / (position[i + 1] - position[i])
+            states = [x[i] + w * (x[i + 1] - x[i]) for x in map(np.asarray, (theta_a, theta_b, omega_a, omega_b))]
+            # nudge the driver angle by a hair to either side of the switch
+            nudge = 1e-9 * 2.0 * math.pi / self.driver_teeth
+            for side in (-nudge, nudge):
+                forces.append(self.contact_force(states[0] + side, *states[1:]))
+        return np.concatenate(forces)
+
 
 def resolve_mesh(drivetrain: Drivetrain, mesh: GearMesh, include_absorbers: bool = True) -> MeshParameters:
     """Numbers of a mesh within its drivetrain (m_eq uses the whole inertia of each shaft)."""

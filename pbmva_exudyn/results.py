@@ -141,6 +141,14 @@ class Result:
         t0, t1 = self.window
         return (self.time >= t0 - 1e-12) & (self.time <= t1 + 1e-12)
 
+    def switch_forces(self, mesh: str | None = None) -> np.ndarray:
+        """Contact force on both sides of the stiffness jumps inside the window [N]
+        (see :meth:`MeshParameters.switch_forces`)."""
+        p = next(m for m in self.meshes if m.name == (mesh or self.mesh.name))
+        k = self.in_window()
+        a, b = p.driver_shaft, p.driven_shaft
+        return p.switch_forces(self.angles[a][k], self.angles[b][k], self.speeds[a][k], self.speeds[b][k])
+
     def contact_loss_fraction(self, mesh: str | None = None) -> float:
         """Share of the window with the teeth apart (F = 0) [-]."""
         f = self.contact_force[mesh or self.mesh.name][self.in_window()]
@@ -165,11 +173,15 @@ class Result:
         name = mesh or self.mesh.name
         k = self.in_window()
         f, tq = self.contact_force[name][k], self.transmitted_torque[name][k]
+        p = next(m for m in self.meshes if m.name == name)
+        extremes = np.concatenate([f, self.switch_forces(name)])
+        p2p = float(np.ptp(extremes))
         out = {
-            "contact_force_mean_N": float(f.mean()), "contact_force_p2p_N": float(np.ptp(f)),
+            "contact_force_mean_N": float(f.mean()), "contact_force_p2p_N": p2p,
             "contact_force_rms_N": float(np.sqrt(np.mean((f - f.mean()) ** 2))),
-            "contact_force_min_N": float(f.min()), "contact_force_max_N": float(f.max()),
-            "transmitted_torque_mean_Nm": float(tq.mean()), "transmitted_torque_p2p_Nm": float(np.ptp(tq)),
+            "contact_force_min_N": float(extremes.min()), "contact_force_max_N": float(extremes.max()),
+            "contact_force_p2p_sampled_N": float(np.ptp(f)),
+            "transmitted_torque_mean_Nm": float(tq.mean()), "transmitted_torque_p2p_Nm": p.driven_radius * p2p,
             "transmission_error_p2p_m": float(np.ptp(self.transmission_error[name][k])),
             "contact_loss_fraction": self.contact_loss_fraction(name),
         }

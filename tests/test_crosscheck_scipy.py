@@ -155,3 +155,20 @@ def test_runup_envelope_agrees_with_reference():
         scale = f_ref[k].mean()
         worst = max(worst, abs(f[k].max() - f_ref[k].max()) / scale, abs(f[k].min() - f_ref[k].min()) / scale)
     assert worst < 0.02
+
+
+def test_p2p_with_the_switch_instants_approaches_the_continuous_peak():
+    """metrics() adds the force on both sides of each stiffness jump to the samples: its
+    p2p is within 1.5 % of the reference sampled every 0.5 us, closer than the plain
+    samples, and converges as the step shrinks."""
+    errors = []
+    for multiple in (2, 1):
+        _, _, r = _nominal_case(multiple)
+        k = r.in_window()
+        fine = np.arange(r.time[k][0], r.time[k][-1], 5e-7)
+        continuous = np.ptp(_reference_nominal(r, fine)["force"])
+        m = r.metrics()
+        errors.append(abs(m["contact_force_p2p_N"] / continuous - 1.0))
+        assert errors[-1] < abs(m["contact_force_p2p_sampled_N"] / continuous - 1.0)
+    assert errors[1] < errors[0]
+    assert errors[1] < 0.015
