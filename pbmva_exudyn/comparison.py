@@ -244,6 +244,12 @@ class Sweep:
         return np.asarray(self.torque_fractions) * self.nominal_torque
 
     @property
+    def orders(self) -> list:
+        """Order keys (``"25"``, ...) of the points' order amplitudes; empty if no point has them."""
+        return next((list(p["order_amplitudes_N"]) for rows in self.points.values() for row in rows for p in row
+                     if p.get("order_amplitudes_N")), [])
+
+    @property
     def nominal_torque_index(self) -> int:
         """Index of the torque fraction nearest 1 (the "at nominal torque" row)."""
         return int(np.argmin(np.abs(np.asarray(self.torque_fractions) - 1.0)))
@@ -282,12 +288,10 @@ class Sweep:
                              "nominal_speed_rpm": self.nominal_speed / RPM, "nominal_torque_Nm": self.nominal_torque,
                              "wall_time_s": self.wall_time_s, "workers": self.workers}}
         for name, rows in self.points.items():
-            nominal_row = rows[self.nominal_torque_index]
-            orders = next((list(p["order_amplitudes_N"]) for p in nominal_row if p.get("order_amplitudes_N")), [])
             data[name] = {
                 "speed_rpm": self.speed_rpm.tolist(), "torque_Nm": float(self.torque_Nm[self.nominal_torque_index]),
                 "contact_force_p2p_N": _finite_or_none(self.metric(name, "contact_force_p2p_N")),
-                "order_amplitudes_N": {o: _finite_or_none(self.metric(name, f"order_{o}")) for o in orders},
+                "order_amplitudes_N": {o: _finite_or_none(self.metric(name, f"order_{o}")) for o in self.orders},
                 "map": {"speed_rpm": self.speed_rpm.tolist(), "torque_Nm": self.torque_Nm.tolist(),
                         "contact_force_p2p_N": [_finite_or_none(r) for r in self.map(name, "contact_force_p2p_N")],
                         "points": rows}}
@@ -521,13 +525,16 @@ def compare_systems(model, systems: dict, *, runups: bool = True, sweep: bool = 
     >>> round(float(out.sweep.metric("original", "order_25")[0]) / 1e3, 1)  # kN
     5.9
     """
-    executor, own = _executor(_check_workers(workers))
+    workers = _check_workers(workers)
+    executor, own = _executor(workers)
     shared = executor or 1
     try:
         analyses = runup_systems(model, systems, runup, controlled=controlled, workers=shared, progress=progress,
                                  solver=solver) if runups else {}
         points = sweep_systems(model, systems, speed_fractions, torque_fractions, workers=shared, progress=progress,
                                solver=solver) if sweep else None
+        if points is not None and isinstance(workers, int):
+            points.workers = workers
     finally:
         if own:
             executor.shutdown(wait=True, cancel_futures=True)
@@ -622,19 +629,13 @@ def plot_slices(analyses: dict, path, orders=None) -> list:
     return save_figure(fig, path, _FORMATS)
 
 
-def _first_order(sweep: Sweep):
-    """The first mesh order of the sweep's order amplitudes (a key such as ``"25"``), None if none."""
-    return next((next(iter(p["order_amplitudes_N"])) for rows in sweep.points.values() for row in rows
-                 for p in row if p.get("order_amplitudes_N")), None)
-
-
 def plot_p2p(sweep: Sweep, path, torque_index: int | None = None) -> list:
     """Contact-force p2p and first mesh-order amplitude against speed, all systems, at one torque (default nominal)."""
     _check_figure_path(path)
     i = sweep.nominal_torque_index if torque_index is None else torque_index
     fig = _new_figure((10, 4.2))
     left, right = fig.subplots(1, 2, sharex=True)
-    first = _first_order(sweep)
+    first = (sweep.orders or [None])[0]
     for name in sweep.points:
         style = {"color": COLOURS.get(name), "linestyle": LINE_STYLES.get(name, "-"), "marker": "o", "label": name}
         left.plot(sweep.speed_rpm, sweep.metric(name, "contact_force_p2p_N", i) * 1e-3, **style)
@@ -715,7 +716,7 @@ def absorber_verdict(sweep: Sweep, name: str, reference: str = "original", order
         amplitude over the reference's).
     """
     p2p = reduction_percent(sweep.metric(name, "contact_force_p2p_N"), sweep.metric(reference, "contact_force_p2p_N"))
-    order = _first_order(sweep) if order is None else order
+    order = (sweep.orders or [None])[0] if order is None else order
     out = {"p2p_reduction_percent": p2p.tolist(), "worse_p2p_speeds_rpm": sweep.speed_rpm[p2p < 0].tolist()}
     if order is not None:
         ratio = sweep.metric(name, f"order_{order}") / sweep.metric(reference, f"order_{order}")
