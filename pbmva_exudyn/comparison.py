@@ -783,6 +783,11 @@ def runup_study(model, plant, to_rpm=None, ramp_time=None, waterfall=None, json_
         runup = dataclasses.replace(runup, end_speed=float(to_rpm) * RPM)
     if ramp_time is not None:
         runup = dataclasses.replace(runup, ramp_time=float(ramp_time))
+    revolutions = runup.end_speed * (runup.ramp_time / 2.0 + runup.hold_time) / (2.0 * math.pi)
+    if revolutions < 2 * REVOLUTIONS_PER_BLOCK * (1 - 1e-9):
+        raise ValueError(f"the run-up to {runup.end_speed / RPM:g} rpm in {runup.ramp_time:g} s turns the drive shaft "
+                         f"{revolutions:.2f} times; the order analysis needs at least {2 * REVOLUTIONS_PER_BLOCK} "
+                         "revolutions (raise --to or --ramp-time)")
     name = system_label(plant)
     op = model.operating_point
     note = None
