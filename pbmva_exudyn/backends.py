@@ -22,7 +22,9 @@ Example
 
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
 import threading
 from dataclasses import dataclass
 
@@ -110,38 +112,58 @@ def differential_evolution(objective, x0, lower, upper, options: BackendOptions)
     return str(result.message)
 
 
+@contextlib.contextmanager
+def python_sigint():
+    """Give SIGINT back to Python afterwards (NOMAD installs its own handler and keeps it).
+
+    Only the main thread can set handlers; a NOMAD run in another thread leaves the
+    restore to the caller's own ``python_sigint`` in the main thread.
+    """
+    main = threading.current_thread() is threading.main_thread()
+    handler = signal.getsignal(signal.SIGINT) if main else None
+    try:
+        yield
+    finally:
+        if handler is not None:
+            signal.signal(signal.SIGINT, handler)
+
+
 def nomad(objective, x0, lower, upper, options: BackendOptions) -> str:
     """NOMAD 4 (PyNomadBBO) mesh adaptive direct search with block evaluation.
 
     An exception raised inside a PyNomad callback crashes the interpreter, so the block
     function catches everything, reports the block as failed (NOMAD then ends quickly)
-    and the exception is raised again once NOMAD has returned.
+    and the exception is raised again once NOMAD has returned. NOMAD also takes over
+    SIGINT: a Ctrl-C ends its run with the stop reason "Ctrl-C", raised here as
+    ``KeyboardInterrupt``.
     """
     import PyNomad
 
     raised = []
 
     def block(points):
-        xs = [[points.get_x(k).get_coord(i) for i in range(len(x0))] for k in range(points.size())]
-        if raised:
-            return [False] * len(xs)
         try:
+            if raised:
+                return [False] * points.size()
+            xs = [[points.get_x(k).get_coord(i) for i in range(len(x0))] for k in range(points.size())]
             costs = objective.map(xs)
+            for k, f in enumerate(costs):
+                if math.isfinite(f):
+                    points.get_x(k).setBBO(repr(float(f)).encode())
+            return [math.isfinite(f) for f in costs]
         except BaseException as err:  # noqa: BLE001 - re-raised after NOMAD returns
             raised.append(err)
-            return [False] * len(xs)
-        for k, f in enumerate(costs):
-            if math.isfinite(f):
-                points.get_x(k).setBBO(repr(float(f)).encode())
-        return [math.isfinite(f) for f in costs]
+            return [False] * points.size()
 
     params = ["BB_OUTPUT_TYPE OBJ", f"MAX_BB_EVAL {10**9}", f"BB_MAX_BLOCK_SIZE {options.batch_size}",
               "DISPLAY_DEGREE 0", f"SEED {options.seed}", f"MIN_MESH_SIZE * {options.tolerance}"]
-    with _NOMAD_LOCK:
+    with _NOMAD_LOCK, python_sigint():
         PyNomad.setSeed(options.seed)
         result = PyNomad.optimize(block, [float(v) for v in x0], list(lower), list(upper), params)
     if raised:
         raise raised[0]
+    if "Ctrl-C" in result["stop_reason"]:
+        raise KeyboardInterrupt
     best = result["x_best_feas"][0] if result["x_best_feas"] else result["x_single_best"]
     return f"{result['stop_reason']}; best {best}"
 

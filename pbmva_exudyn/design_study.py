@@ -229,7 +229,7 @@ def run_design_study(model, orders=None, combinations="all", backend: str = "sci
         "original_cost": result.original_cost, "original_metrics": result.original_metrics,
         "influence_map": {"orders": list(influence.orders), "baseline_N": influence.baseline,
                           "matrix_N_per_Nm": influence.matrix, "probe_amplitudes_Nm": list(influence.probe_amplitudes)},
-        "simulations": result.simulations, "replayed": result.replayed, "wall_time_s": result.wall_time_s,
+        "simulations": result.simulations, "cache_hits": result.cache_hits, "wall_time_s": result.wall_time_s,
         "best_orders": list(best.orders), "validation": validation,
         "paper_table3_percent": {"+".join(map(str, k)): v for k, v in PAPER_TABLE3.items()},
     })

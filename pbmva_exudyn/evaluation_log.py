@@ -22,6 +22,7 @@ import hashlib
 import json
 import math
 import os
+import signal
 import threading
 import time
 from concurrent.futures import as_completed
@@ -106,6 +107,33 @@ class DesignProblem:
         return hashlib.sha256(repr(self).encode()).hexdigest()[:16]
 
 
+class _InterruptWatch:
+    """Notes a SIGINT during a simulation (in the main thread with a Python handler; else a no-op).
+
+    A Ctrl-C inside exudyn's solve comes back as a failed solve (a ``SolverError``), which
+    must not be logged as a failed design: :func:`simulate` raises ``KeyboardInterrupt``
+    instead when this saw the signal.
+    """
+
+    def __init__(self):
+        self.interrupted = False
+        self._previous = None
+
+    def _handler(self, signum, frame):
+        self.interrupted = True
+        self._previous(signum, frame)
+
+    def __enter__(self):
+        # an ignored or default SIGINT (not a Python handler) is left alone
+        if threading.current_thread() is threading.main_thread() and callable(signal.getsignal(signal.SIGINT)):
+            self._previous = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+
+
 def simulate(problem: DesignProblem, orders, amplitudes, phases) -> dict:
     """One nominal-scenario run with the given springs (runs in a worker process).
 
@@ -126,8 +154,11 @@ def simulate(problem: DesignProblem, orders, amplitudes, phases) -> dict:
     if record["orders"]:
         plant = plant.replace(add=problem.design(orders, amplitudes, phases).elements())
     try:
-        r = nominal(plant, problem.operating_point, problem.controller, problem.solver)
+        with _InterruptWatch() as watch:
+            r = nominal(plant, problem.operating_point, problem.controller, problem.solver)
     except SolverError as err:
+        if watch.interrupted:
+            raise KeyboardInterrupt from err
         record.update(metrics={k: math.inf for k in _KEPT_METRICS}, harmonics_N=None, error=str(err))
     else:
         metrics = r.metrics(orders=problem.orders)
@@ -250,7 +281,7 @@ class Evaluator:
         self.progress, self.on_evaluation = progress, on_evaluation
         self.cost_name, self.metric = cost, COSTS[cost]
         self.simulations = 0
-        self.replayed = 0
+        self.cache_hits = 0
         self._best = math.inf
         self._lock = threading.Lock()
         self._stopped = threading.Event()
@@ -265,7 +296,7 @@ class Evaluator:
             todo = {k: d for k, d in zip(keys, designs) if k not in self.log.cache}
             for k in keys:
                 if k not in todo:
-                    self.replayed += 1
+                    self.cache_hits += 1
                     self._tick(self.log.cache[k])
         if self.executor is None:
             for d in todo.values():

@@ -38,7 +38,7 @@ from tqdm import tqdm
 from . import backends
 from .absorbers import PbmvaDesign
 from .evaluation_log import COSTS, DesignProblem, EvaluationLog, Evaluator, Stopped, design_key, record_key
-from .hot_start import METHODS, fourier_start, influence_map, probe_designs
+from .hot_start import METHODS, InfluenceMap, fourier_start, influence_map, probe_designs
 
 DEFAULT_BUDGET = 120
 """Evaluations per configuration by default [-]."""
@@ -69,7 +69,8 @@ def configurations(orders, combinations="all") -> list:
         Candidate orders.
     combinations : str or sequence
         ``"all"`` (every non-empty subset, singles first), ``"singles"``, a list of order
-        tuples, or the CLI text form ``"25;25+50"``.
+        tuples, or the CLI text form ``"25;25+50"``. Each configuration is sorted and
+        given once.
 
     Example
     -------
@@ -93,12 +94,12 @@ def configurations(orders, combinations="all") -> list:
         raise OptionError("combinations", combinations, "no configuration given")
     result = []
     for conf in combinations:
-        conf = check_orders(conf, "combinations")
+        conf = tuple(sorted(check_orders(conf, "combinations")))
         missing = [n for n in conf if n not in orders]
         if missing:
             raise OptionError("combinations", list(conf), f"orders {missing} are not candidate orders {list(orders)}")
         result.append(conf)
-    return result
+    return list(dict.fromkeys(result))
 
 
 def check_orders(orders, option="orders") -> tuple:
@@ -160,16 +161,20 @@ class ConfigurationResult:
 
 @dataclass
 class OptimisationResult:
-    """All configurations of one study, with the original system and the influence map."""
+    """All configurations of one study, with the original system and the influence map.
+
+    ``simulations`` counts the runs simulated by this call, ``cache_hits`` the evaluations
+    answered from the log (a resumed run) or repeated within the run.
+    """
 
     problem: DesignProblem
     cost_name: str
     original_cost: float
     original_metrics: dict
-    influence: object
+    influence: InfluenceMap
     configurations: list = field(default_factory=list)
     simulations: int = 0
-    replayed: int = 0
+    cache_hits: int = 0
     wall_time_s: float = 0.0
 
     @property
@@ -225,7 +230,8 @@ class _Objective:
         return self.map([x])[0]
 
 
-def _check_options(backend, budget, cost, tolerance, workers, max_amplitude, hot_start, speed_rpm, torque_Nm):
+def _check_options(backend, budget, seed, cost, tolerance, workers, max_amplitude, hot_start, speed_rpm,
+                   torque_Nm):
     def number(value, low, strict):
         return (isinstance(value, (int, float, np.number)) and not isinstance(value, bool) and math.isfinite(value)
                 and (value > low if strict else value >= low))
@@ -234,6 +240,8 @@ def _check_options(backend, budget, cost, tolerance, workers, max_amplitude, hot
         raise OptionError("backend", backend, f"unknown backend (known: {', '.join(backends.BACKENDS)})")
     if not isinstance(budget, (int, np.integer)) or isinstance(budget, bool) or budget < 1:
         raise OptionError("budget", budget, "must be an integer >= 1 (evaluations per configuration)")
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise OptionError("seed", seed, "must be an integer >= 0")
     if cost not in COSTS:
         raise OptionError("cost", cost, f"unknown cost (known: {', '.join(COSTS)})")
     if not number(tolerance, 0.0, True):
@@ -324,7 +332,7 @@ def optimise(model, orders=None, combinations="all", *, backend: str = "scipy", 
     start_time = time.perf_counter()
     budget = DEFAULT_BUDGET if budget is None else budget
     max_amplitude = model.absorber.max_amplitude if max_amplitude is None else max_amplitude
-    _check_options(backend, budget, cost, tolerance, workers, max_amplitude, hot_start, speed_rpm, torque_Nm)
+    _check_options(backend, budget, seed, cost, tolerance, workers, max_amplitude, hot_start, speed_rpm, torque_Nm)
     orders = check_orders(model.absorber.orders if orders is None else orders)
     confs = configurations(orders, combinations)
     problem = DesignProblem.from_model(model, orders, speed_rpm=speed_rpm, torque_Nm=torque_Nm,
@@ -332,7 +340,8 @@ def optimise(model, orders=None, combinations="all", *, backend: str = "scipy", 
     options = backends.BackendOptions(seed=int(seed), tolerance=float(tolerance))
     executor, own_pool = _executor(workers)
     total = 1 + 2 * len(orders) + len(confs) * (1 + budget)
-    with EvaluationLog(log_path, problem.fingerprint, resume) as log, _progress_bar(progress, total) as bar:
+    with EvaluationLog(log_path, problem.fingerprint, resume) as log, _progress_bar(progress, total) as bar, \
+            backends.python_sigint():
         evaluator = Evaluator(problem, log, executor, bar, on_evaluation, cost)
         try:
             result = _study(evaluator, problem, confs, backend, budget, max_amplitude, hot_start, options)
@@ -342,7 +351,7 @@ def optimise(model, orders=None, combinations="all", *, backend: str = "scipy", 
         finally:
             if own_pool:
                 executor.shutdown(wait=True, cancel_futures=True)
-    result.simulations, result.replayed = evaluator.simulations, evaluator.replayed
+    result.simulations, result.cache_hits = evaluator.simulations, evaluator.cache_hits
     result.wall_time_s = time.perf_counter() - start_time
     return result
 

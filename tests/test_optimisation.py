@@ -155,7 +155,7 @@ def test_configurations():
     assert set(configurations([25, 50, 75])) == set(PAPER_TABLE3)
     assert configurations([25, 50, 75], "singles") == [(25,), (50,), (75,)]
     assert configurations([25, 50, 75], "25+75;50") == [(25, 75), (50,)]
-    assert configurations([25, 50, 75], [[50, 25]]) == [(50, 25)]
+    assert configurations([25, 50, 75], [[50, 25], (25, 50)]) == [(25, 50)]
 
 
 @pytest.mark.parametrize("options, option", [
@@ -171,6 +171,7 @@ def test_configurations():
     (dict(budget=2.5), "budget"),
     (dict(backend="simplex"), "backend"),
     (dict(cost="energy"), "cost"),
+    (dict(seed=-1), "seed"),
     (dict(tolerance=0.0), "tolerance"),
     (dict(workers=0), "workers"),
     (dict(hot_start="magic"), "hot_start"),
