@@ -94,9 +94,14 @@ _FIGURE_SUFFIXES = ("", ".png", ".svg")
 _FORMATS = (".png", ".svg")
 
 
-def _check_workers(workers):
+_MIN_POOL_RUNS = 24
+"""Below this many steady-state runs (about 0.1 s each) a sweep with the default workers runs
+inline: starting a process pool costs more (1-2 s)."""
+
+
+def _check_workers(workers, runs=None):
     if workers is None:
-        return os.cpu_count() or 1
+        return 1 if runs is not None and runs < _MIN_POOL_RUNS else os.cpu_count() or 1
     if hasattr(workers, "submit"):
         return workers
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
@@ -312,7 +317,8 @@ def sweep_systems(model, systems: dict, speed_fractions=SWEEP_SPEED_FRACTIONS,
     speed_fractions, torque_fractions : sequence of float
         Of the operating point's speed and load torque [-].
     workers : int or concurrent.futures.Executor, optional
-        Worker processes (default: the CPU count; 1 runs inline), or an executor.
+        Worker processes (default: the CPU count, but inline for fewer than 24 runs; 1 runs
+        inline), or an executor.
     progress : bool
         tqdm bar on stderr (when it is a terminal).
     solver : SolverSettings
@@ -323,7 +329,7 @@ def sweep_systems(model, systems: dict, speed_fractions=SWEEP_SPEED_FRACTIONS,
     """
     speed_fractions = _check_fractions("speed fractions", speed_fractions)
     torque_fractions = _check_fractions("torque fractions", torque_fractions, allow_zero=True)
-    workers = _check_workers(workers)
+    workers = _check_workers(workers, len(systems) * len(speed_fractions) * len(torque_fractions))
     op = model.operating_point
     keys = [(name, i, j) for name in systems for i in range(len(torque_fractions)) for j in range(len(speed_fractions))]
     tasks = [(systems[name], op.scaled(speed_fractions[j], torque_fractions[i]), model.controller, solver)

@@ -293,18 +293,20 @@ def _pbmva_statements(ctx, sweep):
     else:
         text = (f"The PBMVA does not lower the contact-force p2p at every speed at {torque:.0f} Nm: it is higher than "
                 f"the original at {_speeds(verdict['worse_p2p_speeds_rpm'])} rpm.")
-    others = []
+    others, any_worse = [], False
     for i, t in enumerate(sweep.torque_Nm):
         if i == sweep.nominal_torque_index:
             continue
         change = 100 * (sweep.metric("pbmva", "contact_force_p2p_N", i)
                         / sweep.metric("original", "contact_force_p2p_N", i) - 1)
         worse = sweep.speed_rpm[change > 0]
-        others.append(f"at {t:.0f} Nm it is higher than the original at {_speeds(worse)} rpm"
-                      + (f" (up to {np.nanmax(change):+.1f} %)" if worse.size else ""))
+        any_worse = any_worse or worse.size > 0
+        others.append(f"at {t:.0f} Nm it is higher than the original at {_speeds(worse)} rpm (up to "
+                      f"{np.nanmax(change):+.1f} %)" if worse.size else f"at {t:.0f} Nm it is lower at every speed")
     if others:
-        text += (" Its springs are designed for one load; " + "; ".join(others)
-                 + ": the mesh ripple scales with the load, the springs' torque does not.")
+        text += " Its springs are designed for one load: " + "; ".join(others) + "."
+        if any_worse:
+            text += " The mesh ripple scales with the load, the springs' torque does not."
     worse_order = verdict.get("worse_order_speeds_rpm", [])
     if worse_order:
         text += (f" Its order-{verdict['order']} line is above the original's at {_speeds(worse_order)} rpm "

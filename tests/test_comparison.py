@@ -205,3 +205,12 @@ def test_sections_design_a_pbmva_when_the_design_study_did_not(model, tmp_path):
     study_comparison.section_comparison_systems(ctx)
     assert len(ctx.results["pbmva_springs"]) == 3
     assert "designed by this section" in _text(ctx.report)
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    from pbmva_exudyn import systems
+
+    for module in (cmp, systems, study_comparison):
+        assert doctest.testmod(module, optionflags=doctest.ELLIPSIS).failed == 0, module.__name__
