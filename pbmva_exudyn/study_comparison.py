@@ -404,12 +404,13 @@ def section_active_low_speed(ctx):
     text = (f"The active variant lowers the mesh-order ripple against the plain PBMVA at "
             f"{'every speed tried' if ripple_lower.all() else _speeds(low.speed_rpm[ripple_lower]) + ' rpm'} below "
             f"the crossover ({_speeds(low.speed_rpm)} rpm), by "
-            f"{_span(cmp.reduction_percent(ripple['pbmva_active'], ripple['pbmva']))} %. Its contact-force p2p is "
-            f"{'lower' if p2p_lower.all() else 'higher' if not p2p_lower.any() else 'not everywhere lower'} than the "
-            f"plain PBMVA's ({_span(100 * (p2p['pbmva_active'] / p2p['pbmva'] - 1), signed=True)} %) and lower than "
-            f"the original's at {_speeds(below_original)} rpm: the drive cancels orders "
-            f"{', '.join(map(str, active.orders))} only, and the p2p also holds the higher harmonics of the stiffness "
-            "jumps.")
+            f"{_span(cmp.reduction_percent(ripple['pbmva_active'], ripple['pbmva']))} %. Its contact-force p2p "
+            f"changes by {_span(100 * (p2p['pbmva_active'] / p2p['pbmva'] - 1), signed=True)} % against the plain "
+            f"PBMVA's (lower at {_speeds(low.speed_rpm[p2p_lower])} rpm) and is lower than the original's at "
+            f"{_speeds(below_original)} rpm.")
+    if not p2p_lower.all():
+        text += (f" The drive cancels orders {', '.join(map(str, active.orders))} only; the p2p also holds the "
+                 "higher harmonics of the stiffness jumps.")
     sweep = ctx.results.get("comparison_sweep")
     if sweep is not None:
         above = sweep.speed_rpm > crossover
