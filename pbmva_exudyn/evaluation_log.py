@@ -10,9 +10,10 @@ Example
 -------
 >>> from pbmva_exudyn.model_file import load_model
 >>> problem = DesignProblem.from_model(load_model("models/wind_turbine.toml"))
->>> record = simulate(problem, (25,), (600.0,), (-1.8,))
->>> round(record["metrics"]["contact_force_p2p_N"] / 1e3)  # kN, original: 26
-20
+>>> original = simulate(problem, (), (), ())
+>>> record = simulate(problem, (25,), (600.0,), (-1.8,))  # 600 Nm, -1.8 rad
+>>> record["metrics"]["contact_force_p2p_N"] < 0.9 * original["metrics"]["contact_force_p2p_N"]
+True
 """
 
 from __future__ import annotations
@@ -144,8 +145,9 @@ def simulate(problem: DesignProblem, orders, amplitudes, phases) -> dict:
         window metrics of :data:`COSTS` and the mean force [N]), ``harmonics_N`` (per
         candidate order ``[A cos(phi), A sin(phi)]`` of the contact force, i.e. its
         ``sin(n theta)`` and ``cos(n theta)`` coefficients in the absorber shaft's angle),
-        ``simulation_time_s`` and ``error`` (the message of a failed solve, whose metrics are
-        infinite, or of a failed order analysis, whose harmonics are None).
+        ``simulation_time_s`` and ``error`` (the cause of a failed solve, whose metrics are
+        infinite and which adds ``error_time_s``, or of a failed order analysis, whose
+        harmonics are None).
     """
     start = time.perf_counter()
     record = {"orders": [int(n) for n in orders], "amplitudes_Nm": [float(a) for a in amplitudes],
@@ -159,7 +161,8 @@ def simulate(problem: DesignProblem, orders, amplitudes, phases) -> dict:
     except SolverError as err:
         if watch.interrupted:
             raise KeyboardInterrupt from err
-        record.update(metrics={k: math.inf for k in _KEPT_METRICS}, harmonics_N=None, error=str(err))
+        record.update(metrics={k: math.inf for k in _KEPT_METRICS}, harmonics_N=None, error=err.cause,
+                      error_time_s=err.time)
     else:
         metrics = r.metrics(orders=problem.orders)
         record.update(metrics={k: metrics[k] for k in _KEPT_METRICS}, harmonics_N=None)

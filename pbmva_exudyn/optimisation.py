@@ -37,6 +37,7 @@ from tqdm import tqdm
 
 from . import backends
 from .absorbers import PbmvaDesign
+from .builder import SolverError
 from .evaluation_log import COSTS, DesignProblem, EvaluationLog, Evaluator, Stopped, design_key, record_key
 from .hot_start import METHODS, InfluenceMap, fourier_start, influence_map, probe_designs
 
@@ -360,7 +361,7 @@ def _study(evaluator, problem, confs, backend, budget, max_amplitude, hot_start,
     original = evaluator.evaluate([((), (), ())])[0]
     original_cost = evaluator.cost(original)
     if not math.isfinite(original_cost):
-        raise RuntimeError(f"the original system could not be simulated: {original['error']}")
+        raise SolverError(original["error_time_s"], f"the original system: {original['error']}")
     influence = influence_map(problem, original, evaluator.evaluate(probe_designs(problem, original, max_amplitude)))
     result = OptimisationResult(problem, evaluator.cost_name, original_cost, original["metrics"], influence)
 
