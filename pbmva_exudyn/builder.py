@@ -127,16 +127,11 @@ def _spring_torque(kit, spring: c.MagneticSpring):
 
 def _active_torque(kit, active: c.ActiveRippleCancellation):
     """Coordinate spring user function of the drive's cancelling torque (angle and speed)."""
-    w0, w1 = active.fade_start * active.crossover_speed, active.crossover_speed
+    def clip(x):
+        return kit.where(x < 0.0, kit.real(0.0), kit.where(x > 1.0, kit.real(1.0), x))
 
     def active_torque(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-        ramp = (w1 - velocity) / (w1 - w0)
-        gain = kit.where(velocity < w0, kit.real(1.0), kit.where(velocity > w1, kit.real(0.0), ramp))
-        total = kit.real(0.0)
-        for n, b, psi in zip(active.orders, active.amplitudes, active.phases):
-            limit = 2 * math.pi * active.torque_bandwidth / n
-            total = total + kit.where(velocity < limit, b * kit.sin(n * displacement + psi), kit.real(0.0))
-        return -gain * total
+        return -active.torque(displacement, velocity, kit.sin, clip)
     return active_torque
 
 

@@ -10,6 +10,7 @@ import argparse
 import dataclasses
 import math
 import sys
+from pathlib import Path
 
 from . import __version__
 
@@ -171,6 +172,10 @@ def cmd_optimize(args):
                      budget=args.budget, workers=args.workers, out_dir=args.out, resume=args.resume,
                      seed=args.seed, progress=not args.no_progress, cost=args.cost, speed_rpm=args.speed,
                      torque_Nm=args.torque)
+    out = Path(args.out)
+    print((out / "table.md").read_text(), end="")
+    print(f"written to {out}/: table.md, table.csv, table.json, best_absorber.json, study.json, validation_*.png, "
+          "evaluations.jsonl")
     return 0
 
 

@@ -31,7 +31,7 @@ Example
 >>> m = load_model("wind_turbine")
 >>> sweep = sweep_systems(m, {"original": m.drivetrain}, (0.5, 1.0), (1.0,), workers=1, progress=False)
 >>> sweep.speed_rpm.tolist(), [round(v / 1e3) for v in sweep.metric("original", "contact_force_p2p_N")]
-([500.0, 1000.0], [29, 26])
+([500.0, 1000.0], [30, 27])
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ from tqdm import tqdm
 from . import components as c
 from . import scenarios
 from .builder import SolverError
-from .optimisation import _executor
+from .optimisation import make_executor
 from .plots import COLOURS, save_figure
 from .results import write_json
 from .settings import RPM, RunupSettings, SolverSettings
@@ -138,7 +138,7 @@ def _finite_or_none(values):
 
 def _map_tasks(function, tasks, workers, progress, desc):
     """``[function(*task) for task in tasks]``, on the executor of ``workers`` with a progress bar."""
-    executor, own = _executor(workers)
+    executor, own = make_executor(workers)
     results = [None] * len(tasks)
     with _progress_bar(progress, len(tasks), desc) as bar:
         try:
@@ -532,7 +532,7 @@ def compare_systems(model, systems: dict, *, runups: bool = True, sweep: bool = 
     5.9
     """
     workers = _check_workers(workers)
-    executor, own = _executor(workers)
+    executor, own = make_executor(workers)
     shared = executor or 1
     try:
         analyses = runup_systems(model, systems, runup, controlled=controlled, workers=shared, progress=progress,

@@ -301,10 +301,11 @@ class MagneticSpring:
 class ActiveRippleCancellation:
     """Low-speed active torque ripple suppression by a motor-generator (paper Fig. 9c).
 
-    The drive adds ``g(w) sum_n B_n sin(n theta + psi_n)`` to its torque, for each order
-    whose frequency ``n w / 2 pi`` lies within the drive's torque bandwidth. ``g`` is 1 up
+    The drive adds ``g(w) sum_n h_n(w) B_n sin(n theta + psi_n)`` to its torque. ``g`` is 1 up
     to ``fade_start`` times the crossover speed and falls linearly to 0 at the crossover:
-    above it the passive PBMVA acts alone.
+    above it the passive PBMVA acts alone. ``h_n`` is 1 while the order's frequency
+    ``n w / 2 pi`` is below the drive's torque bandwidth and falls linearly to 0 at 1.1
+    times it (a hard cut-off would switch the torque on and off at one speed and chatter).
 
     Parameters
     ----------
@@ -317,7 +318,7 @@ class ActiveRippleCancellation:
     crossover_speed : float
         Shaft speed above which the drive stops cancelling [rad/s].
     torque_bandwidth : float
-        Highest torque frequency the drive can produce [Hz].
+        Highest torque frequency the drive produces in full [Hz].
     fade_start : float
         Start of the fade as a fraction of the crossover speed [-].
     """
@@ -331,19 +332,25 @@ class ActiveRippleCancellation:
     torque_bandwidth: float = 500.0
     fade_start: float = 0.8
 
-    def gain(self, speed):
-        """g(w) [-]."""
+    def gain(self, speed, clip=None):
+        """g(w) [-]; ``clip`` limits to [0, 1] (numpy by default, the builder passes a symbolic one)."""
+        clip = clip or _clip01
         w0, w1 = self.fade_start * self.crossover_speed, self.crossover_speed
-        return np.clip((w1 - np.asarray(speed)) / (w1 - w0), 0.0, 1.0)
+        return clip((w1 - speed) / (w1 - w0))
 
-    def torque(self, theta, speed):
-        """Torque the drive adds at angle ``theta`` and speed ``speed`` [Nm]."""
-        theta, speed = np.asarray(theta), np.asarray(speed)
-        total = np.zeros(np.broadcast(theta, speed).shape)
+    def torque(self, theta, speed, sin=np.sin, clip=None):
+        """Torque the drive adds at angle ``theta`` [rad] and speed ``speed`` [rad/s] [Nm]."""
+        clip = clip or _clip01
+        total = 0.0
         for n, b, psi in zip(self.orders, self.amplitudes, self.phases):
-            within = n * np.abs(speed) / (2 * math.pi) <= self.torque_bandwidth
-            total = total + np.where(within, b * np.sin(n * theta + psi), 0.0)
-        return self.gain(speed) * total
+            limit = 2 * math.pi * self.torque_bandwidth / n
+            within = clip((1.1 * limit - speed) / (0.1 * limit))
+            total = total + within * b * sin(n * theta + psi)
+        return self.gain(speed, clip) * total
+
+
+def _clip01(x):
+    return np.clip(x, 0.0, 1.0)
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import math
 import os
 from pathlib import Path
 
@@ -50,8 +49,8 @@ LOG_NAME = "evaluations.jsonl"
 def resonance_speed_rpm(drivetrain, drive_shaft: str) -> float:
     """Drive speed where the first mesh order meets the highest linear mode [rpm].
 
-    The mode's undamped natural frequency ``|lambda| / 2 pi`` is used: the mesh mode is
-    damped at 0.707, so its damped frequency (``Modes.frequencies``) is 30 % lower.
+    The mode's undamped natural frequency (``Modes.natural_frequencies``) is used: the mesh
+    mode is damped at 0.707, so its damped frequency (``Modes.frequencies``) is 30 % lower.
 
     Example
     -------
@@ -61,9 +60,7 @@ def resonance_speed_rpm(drivetrain, drive_shaft: str) -> float:
     """
     p = resolve_meshes(drivetrain)[0]
     first_order = p.driver_teeth * drivetrain.speed_ratios(drive_shaft)[p.driver_shaft]
-    modes = linear_modes(drivetrain)
-    natural = math.hypot(modes.decay_rates[-1], 2.0 * math.pi * modes.frequencies[-1]) / (2.0 * math.pi)
-    return float(natural * 60.0 / first_order)
+    return float(linear_modes(drivetrain).natural_frequencies[-1] * 60.0 / first_order)
 
 
 def _row(conf, result, backend, toggled_reduction):

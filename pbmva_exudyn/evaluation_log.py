@@ -19,7 +19,9 @@ True
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
+import inspect
 import json
 import math
 import os
@@ -105,7 +107,17 @@ class DesignProblem:
     @property
     def fingerprint(self) -> str:
         """Hash of everything that changes a simulation: logged records of another problem never match."""
-        return hashlib.sha256(repr(self).encode()).hexdigest()[:16]
+        return hashlib.sha256((repr(self) + _code_fingerprint()).encode()).hexdigest()[:16]
+
+
+@functools.cache
+def _code_fingerprint() -> str:
+    """Hash of the simulator's source: a resumed log never replays numbers of older code."""
+    from . import builder, components, gear_pair, mesh_stiffness, modal, results, scenarios, settings, statics
+
+    sources = (inspect.getsource(m) for m in (builder, components, gear_pair, mesh_stiffness, modal, results,
+                                              scenarios, settings, statics))
+    return hashlib.sha256("".join(sources).encode()).hexdigest()
 
 
 class _InterruptWatch:

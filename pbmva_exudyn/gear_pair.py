@@ -24,6 +24,12 @@ import numpy as np
 from . import geometry, iso6336, mesh_stiffness
 from .components import Drivetrain, GearMesh
 
+STIFFNESS_TRANSITION = 1e-5
+"""Width of the simulated stiffness jumps [mesh cycles]: 24 ns at 1000 rpm on the wind-turbine
+pair, far below any time step. With the paper's exact jump the implicit step now and then
+has no solution (1 of 25 nominal points from 100 to 1300 rpm failed Newton on the wind turbine
+with a PBMVA); with this ramp none did, and the contact-force p2p is unchanged to 1e-4."""
+
 
 @dataclass(frozen=True)
 class MeshParameters:
@@ -72,7 +78,8 @@ class MeshParameters:
         if self.constant_stiffness:
             return self.k_ave
         position = self.driver_teeth * theta_driver / (2.0 * math.pi)
-        return self.k_ave * mesh_stiffness.normalised_stiffness(position, self.contact_ratio, ops)
+        return self.k_ave * mesh_stiffness.normalised_stiffness(position, self.contact_ratio, ops,
+                                                                STIFFNESS_TRANSITION)
 
     def stiffness_summary(self, samples: int = 4000) -> dict:
         """ISO 6336 and Cai-Hayashi numbers of the mesh (JSON-ready, unit-suffixed keys)."""
@@ -113,18 +120,16 @@ class MeshParameters:
             return np.empty(0)
         eps = self.contact_ratio
         position = self.driver_teeth * np.asarray(theta_a) / (2.0 * math.pi)
+        states = [np.asarray(x) for x in (theta_a, theta_b, omega_a, omega_b)]
         forces = []
-        # switches at s = eps - 1 (two pairs -> one) and s = 0 (one -> two)
-        for offset in (eps - 1.0, 0.0):
-            cycle = np.floor(position - offset)
-            i = np.nonzero(cycle[1:] != cycle[:-1])[0]
-            target = np.maximum(cycle[i], cycle[i + 1]) + offset
-            w = (target - position[i]) / (position[i + 1] - position[i])
-            states = [x[i] + w * (x[i + 1] - x[i]) for x in map(np.asarray, (theta_a, theta_b, omega_a, omega_b))]
-            # nudge the driver angle by a hair to either side of the switch
-            nudge = 1e-9 * 2.0 * math.pi / self.driver_teeth
-            for side in (-nudge, nudge):
-                forces.append(self.contact_force(states[0] + side, *states[1:]))
+        # a pair leaves over [eps - 1 - w, eps - 1] and the next enters over [1 - w, 1): the
+        # force's extremes are at the two ends of each ramp
+        for end in (eps - 1.0, 1.0):
+            for at in (end - STIFFNESS_TRANSITION * (1 + 1e-6), end + 1e-9):
+                cycle = np.floor(position - at)
+                i = np.nonzero(cycle[1:] != cycle[:-1])[0]
+                w = (cycle[i + 1] + at - position[i]) / (position[i + 1] - position[i])
+                forces.append(self.contact_force(*(x[i] + w * (x[i + 1] - x[i]) for x in states)))
         return np.concatenate(forces)
 
 

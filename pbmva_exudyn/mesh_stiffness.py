@@ -103,7 +103,7 @@ def single_pair_stiffness(u, contact_ratio):
     return (-1.8 * u * u + 1.8 * u + 0.55) / (0.85 * contact_ratio)
 
 
-def normalised_stiffness(mesh_position, contact_ratio, ops=NUMPY_OPS):
+def normalised_stiffness(mesh_position, contact_ratio, ops=NUMPY_OPS, transition=0.0):
     """Normalised mesh stiffness Kn [-] (paper eqs. 2, 3, 5).
 
     Parameters
@@ -114,6 +114,12 @@ def normalised_stiffness(mesh_position, contact_ratio, ops=NUMPY_OPS):
         Transverse contact ratio eps, in :data:`CONTACT_RATIO_RANGE` [-].
     ops : Ops, optional
         :data:`NUMPY_OPS` (default) or :func:`symbolic_ops`.
+    transition : float, optional
+        Width [mesh cycles] over which a pair leaves or enters contact. 0 (default) is the
+        paper's jump. A time integrator's implicit step has no solution when the stiffness
+        jumps inside it at the wrong place, so the simulator uses a ramp far narrower than
+        a time step (see :data:`pbmva_exudyn.gear_pair.STIFFNESS_TRANSITION`); both ramps
+        end where the jumps are and change the mean by less than ``transition^2``.
 
     Returns
     -------
@@ -127,14 +133,21 @@ def normalised_stiffness(mesh_position, contact_ratio, ops=NUMPY_OPS):
     """
     _check_contact_ratio(contact_ratio)
     s = ops.mod(mesh_position, 1.0)
-    # k1(s/eps) and k1(s/eps) + k1((s+1)/eps) as quadratics in s, in Horner form: the
-    # simulator evaluates this expression every time step, each use of s costs a mod
+    # k1(s/eps) and k1((s+1)/eps) as quadratics in s, in Horner form: the simulator
+    # evaluates this expression every time step, and each use of s costs a mod
     scale = 1.0 / (0.85 * contact_ratio)
     a1, a2 = 1.8 / contact_ratio, -1.8 / contact_ratio**2
     one_pair = scale * (0.55 + s * (a1 + a2 * s))
-    # the trailing pair entered contact one cycle earlier: k1((s+1)/eps) added
-    two_pairs = scale * (1.1 + a1 + a2 + s * (2.0 * (a1 + a2) + 2.0 * a2 * s))
-    return ops.where(s < contact_ratio - 1.0, two_pairs, one_pair)
+    # the trailing pair entered contact one cycle earlier
+    trailing = scale * (0.55 + a1 + a2 + s * (a1 + 2.0 * a2 + a2 * s))
+    if not transition:
+        return ops.where(s < contact_ratio - 1.0, one_pair + trailing, one_pair)
+    leaving = (contact_ratio - 1.0 - s) / transition
+    leaving = ops.where(leaving > 1.0, 1.0, ops.where(leaving < 0.0, 0.0, leaving))
+    entering = (s - 1.0 + transition) / transition
+    entering = ops.where(entering < 0.0, 0.0, entering)
+    # the entering pair starts at k1(0) = 0.55 scale
+    return one_pair + leaving * trailing + entering * (0.55 * scale)
 
 
 def pairs_in_contact(mesh_position, contact_ratio) -> np.ndarray:

@@ -8,8 +8,8 @@ Example
 >>> from pbmva_exudyn.model_file import load_model
 >>> dt = load_model("models/wind_turbine.toml").drivetrain
 >>> modes = linear_modes(dt)
->>> round(modes.frequencies[-1])  # mesh mode of the free pair [Hz]
-349
+>>> round(modes.natural_frequencies[-1]), round(modes.frequencies[-1])  # mesh mode: undamped, damped [Hz]
+(348, 246)
 """
 
 from __future__ import annotations
@@ -35,12 +35,14 @@ class LinearModel:
 
 @dataclass(frozen=True)
 class Modes:
-    """Damped modes sorted by frequency: ``frequencies`` [Hz], ``damping_ratios`` [-],
-    ``decay_rates`` (-Re of the eigenvalue) [1/s]; rigid-body modes have frequency 0."""
+    """Modes sorted by natural frequency: ``frequencies`` damped [Hz], ``natural_frequencies``
+    undamped |lambda|/2 pi [Hz], ``damping_ratios`` [-], ``decay_rates`` (-Re lambda) [1/s];
+    rigid-body modes have frequency 0."""
 
     frequencies: np.ndarray
     damping_ratios: np.ndarray
     decay_rates: np.ndarray
+    natural_frequencies: np.ndarray
 
 
 def linear_model(drivetrain: c.Drivetrain, grounded=(), include_absorbers: bool = True) -> LinearModel:
@@ -87,7 +89,7 @@ def modes(model: LinearModel) -> Modes:
     omega = np.abs(eig)
     with np.errstate(invalid="ignore", divide="ignore"):
         zeta = np.where(omega > 0, -eig.real / np.where(omega > 0, omega, 1.0), 0.0)
-    return Modes(eig.imag / (2 * np.pi), zeta, -eig.real)
+    return Modes(eig.imag / (2 * np.pi), zeta, -eig.real, omega / (2 * np.pi))
 
 
 def linear_modes(drivetrain: c.Drivetrain, grounded=(), include_absorbers: bool = True) -> Modes:

@@ -264,8 +264,13 @@ def _progress_bar(enabled, total):
                 disable=not (enabled and sys.stderr.isatty()))
 
 
-def _executor(workers):
-    """``(executor or None, whether this module owns it)``."""
+def make_executor(workers):
+    """``(executor or None, whether the caller owns it)`` for ``workers``: a count or an Executor.
+
+    The optimiser and the sweeps share it: 1 runs in the calling process, a larger count
+    starts a process pool, and any object with ``submit`` (dask's ``client.get_executor()``,
+    ``mpi4py.futures``) is used as it is.
+    """
     if hasattr(workers, "submit"):
         return workers, False
     if workers == 1:
@@ -301,7 +306,7 @@ def optimise(model, orders=None, combinations="all", *, backend: str = "scipy", 
     cost : {"contact_force_p2p", "transmitted_torque_p2p", "contact_force_rms"}
     workers : int or concurrent.futures.Executor
         1: everything in this process; N > 1: a process pool of N; or any executor
-        (e.g. dask's ``client.get_executor()``).
+        (e.g. dask's ``client.getmake_executor()``).
     log_path : str or Path, optional
         JSON-lines evaluation log.
     resume : bool
@@ -339,7 +344,7 @@ def optimise(model, orders=None, combinations="all", *, backend: str = "scipy", 
     problem = DesignProblem.from_model(model, orders, speed_rpm=speed_rpm, torque_Nm=torque_Nm,
                                        include_rotor_inertia=include_rotor_inertia)
     options = backends.BackendOptions(seed=int(seed), tolerance=float(tolerance))
-    executor, own_pool = _executor(workers)
+    executor, own_pool = make_executor(workers)
     total = 1 + 2 * len(orders) + len(confs) * (1 + budget)
     with EvaluationLog(log_path, problem.fingerprint, resume) as log, _progress_bar(progress, total) as bar, \
             backends.python_sigint():

@@ -7,9 +7,8 @@ whatever the speed history.  Amplitudes are single-sided peak values and phases
 follow the sine convention: ``A*sin(n*theta + phi)`` is order ``n`` with amplitude
 ``A`` and phase ``phi`` [rad], ``theta`` being the absolute shaft angle.
 
-Run-up maps (:func:`order_map`, :func:`frequency_map`, :func:`plot_order_slices`
-and their classes) live in :mod:`pbmva_exudyn.waterfall`; they are re-exported
-here so that everything is reachable from this module.
+Run-up maps (``order_map``, ``frequency_map``, ``plot_order_slices`` and their
+classes) build on this module and live in :mod:`pbmva_exudyn.waterfall`.
 """
 
 from __future__ import annotations
@@ -21,22 +20,7 @@ import numpy as np
 from scipy import interpolate
 from scipy import signal as sps
 
-__all__ = [
-    "AngleSignal",
-    "FrequencyMap",
-    "OrderMap",
-    "OrderSpectrum",
-    "angle_domain",
-    "frequency_map",
-    "order_amplitudes",
-    "order_map",
-    "order_spectrum",
-    "plot_order_slices",
-    "sine_coefficients",
-]
-
-_WATERFALL_NAMES = {"FrequencyMap", "OrderMap", "frequency_map", "order_map",
-                    "plot_order_slices"}
+__all__ = ["AngleSignal", "OrderSpectrum", "angle_domain", "order_amplitudes", "order_spectrum", "sine_coefficients"]
 
 # Below 1/16 of the top speed the intermediate angle grid would have to grow without
 # bound (a run-up from standstill); such slow samples are accepted as possibly aliased.
@@ -366,12 +350,3 @@ def _checked_inputs(t, signal, shaft_angle):
         raise ValueError("shaft_angle must be non-decreasing (use the angle of a shaft "
                          "that does not reverse, or flip its sign)")
     return t, x, theta
-
-
-def __getattr__(name):
-    # waterfall.py builds on this module, so importing it here eagerly would be circular.
-    if name in _WATERFALL_NAMES:
-        from . import waterfall
-
-        return getattr(waterfall, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

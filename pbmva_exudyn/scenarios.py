@@ -71,9 +71,9 @@ def runup_drivetrain(plant: c.Drivetrain, op: OperatingPoint, runup: RunupSettin
     validation run-ups of Fig. 9), otherwise an ideal speed source (Fig. 5).
     """
     _check_operating_point(plant, op)
-    if not runup.end_speed > 0 or not runup.ramp_time > 0:
-        raise ScenarioError(f"run-up needs end speed > 0 and ramp time > 0, got {runup}")
-    profile = c.SpeedProfile.ramp(runup.end_speed, runup.ramp_time)
+    if not runup.end_speed > 0 or not runup.ramp_time > 0 or not 0 <= runup.start_speed < runup.end_speed:
+        raise ScenarioError(f"run-up needs 0 <= start speed < end speed and ramp time > 0, got {runup}")
+    profile = c.SpeedProfile.ramp(runup.end_speed, runup.ramp_time, runup.start_speed)
     load = c.LoadTorque("load", op.load_shaft, op.load_torque)
     if controller is None:
         return plant.replace(add=(c.SpeedSource("source", op.drive_shaft, profile), load)), {}
@@ -91,7 +91,7 @@ def frequencies_of_interest(drivetrain: c.Drivetrain, drive_shaft: str, max_spee
     ratios = drivetrain.speed_ratios(drive_shaft)
     mesh = max((p.driver_teeth * ratios[p.driver_shaft] * max_speed / (2 * math.pi)
                 for p in resolve_meshes(drivetrain)), default=0.0)
-    return float(np.max(modes.frequencies, initial=0.0)), mesh_harmonics * mesh
+    return float(np.max(modes.natural_frequencies, initial=0.0)), mesh_harmonics * mesh
 
 
 def choose_step(drivetrain: c.Drivetrain, drive_shaft: str, max_speed: float, solver: SolverSettings) -> float:
@@ -103,11 +103,12 @@ def choose_step(drivetrain: c.Drivetrain, drive_shaft: str, max_speed: float, so
         When a given step leaves fewer than ``solver.steps_per_period`` steps per period of
         the highest natural frequency (the mesh mode).
     """
-    if solver.steps_per_period < 20:
-        raise ScenarioError(f"steps_per_period must be >= 20, got {solver.steps_per_period}")
+    if solver.steps_per_period < 20 or solver.steps_per_mode_period < 20:
+        raise ScenarioError(f"steps per period must be >= 20, got {solver.steps_per_period} "
+                            f"and {solver.steps_per_mode_period} per mode period")
     natural, mesh = frequencies_of_interest(drivetrain, drive_shaft, max_speed, solver.mesh_harmonics)
     if solver.step is None:
-        return 1.0 / (solver.steps_per_period * max(natural, mesh))
+        return 1.0 / max(solver.steps_per_period * mesh, solver.steps_per_mode_period * natural)
     if not solver.step > 0:
         raise ScenarioError(f"step must be > 0 s, got {solver.step:g}")
     if solver.step * natural * 20 > 1.0:
@@ -129,12 +130,16 @@ def settling_time(drivetrain: c.Drivetrain, drive_shaft: str) -> float:
     return float(SETTLING_DECAY / np.min(rates)) if rates.size else 0.0
 
 
-def _solve(dt, drive_shaft, speed, max_speed, end_time, solver, scenario, window, extra):
+def _solve(dt, drive_shaft, speed, max_speed, end_time, solver, scenario, window, extra, drive_angle=0.0,
+           breakpoint=None):
     if solver.formulation == "linear":
         # the linear element has K_ave: statics and results must use the same stiffness
         dt = dt.with_constant_stiffness()
     step = choose_step(dt, drive_shaft, max_speed, solver)
-    system = build(dt, static_state(dt, drive_shaft, speed), solver.formulation)
+    if breakpoint and solver.step is None:
+        # a kink of the speed profile between two steps would leave a velocity transient
+        step = breakpoint / math.ceil(breakpoint / step)
+    system = build(dt, static_state(dt, drive_shaft, speed, drive_angle=drive_angle), solver.formulation)
     raw = system.solve(end_time, step, solver.spectral_radius, solver.output_every)
     return Result.from_raw(raw, system, scenario, drive_shaft, window,
                            dict(extra, step_s=step, formulation=solver.formulation))
@@ -184,7 +189,7 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
 
 def runup(plant: c.Drivetrain, op: OperatingPoint, runup: RunupSettings = RunupSettings(),
           solver: SolverSettings = SolverSettings(), controller: ControllerSettings | None = None) -> Result:
-    """Run-up from rest to ``runup.end_speed`` under the load of ``op``.
+    """Run-up from ``runup.start_speed`` (rest by default) to ``runup.end_speed`` under the load of ``op``.
 
     Parameters
     ----------
@@ -199,5 +204,19 @@ def runup(plant: c.Drivetrain, op: OperatingPoint, runup: RunupSettings = RunupS
     dt, gains = runup_drivetrain(plant, op, runup, controller)
     end_time = runup.ramp_time + runup.hold_time
     extra = dict(gains, end_speed_rpm=runup.end_speed * 60 / (2 * math.pi), ramp_time_s=runup.ramp_time,
-                 load_torque_Nm=op.load_torque)
-    return _solve(dt, op.drive_shaft, 0.0, runup.end_speed, end_time, solver, "runup", (0.0, end_time), extra)
+                 start_speed_rpm=runup.start_speed * 60 / (2 * math.pi), load_torque_Nm=op.load_torque)
+    return _solve(dt, op.drive_shaft, runup.start_speed, runup.end_speed, end_time, solver, "runup",
+                  (0.0, end_time), extra, drive_angle=_mid_zone_angle(dt, op.drive_shaft), breakpoint=runup.ramp_time)
+
+
+def _mid_zone_angle(drivetrain: c.Drivetrain, drive_shaft: str) -> float:
+    """Drive angle that puts the first mesh on the drive shaft mid-way in its two-pair zone [rad].
+
+    A run-up from rest that starts on a stiffness jump (mesh position 0) sits there while
+    the drive torque is small, and the Newton iteration cannot settle between the two
+    branches of the jump; half a two-pair zone away the start is smooth.
+    """
+    for p in resolve_meshes(drivetrain):
+        if p.driver_shaft == drive_shaft and not p.constant_stiffness:
+            return 0.5 * (p.contact_ratio - 1.0) * 2 * math.pi / p.driver_teeth
+    return 0.0

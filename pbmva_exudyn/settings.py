@@ -78,14 +78,17 @@ class RunupSettings:
     end_speed : float
         Final drive shaft speed [rad/s].
     ramp_time : float
-        Time of the ramp from rest [s].
+        Time of the ramp from ``start_speed`` [s].
     hold_time : float
         Time at the end speed after the ramp [s].
+    start_speed : float
+        Drive shaft speed at t = 0 [rad/s] (0: from rest).
     """
 
     end_speed: float = 1250 * RPM
     ramp_time: float = 4.0
     hold_time: float = 0.0
+    start_speed: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -95,13 +98,17 @@ class SolverSettings:
     Parameters
     ----------
     step : float, optional
-        Fixed step [s]; by default from :func:`pbmva_exudyn.scenarios.default_step`.
+        Fixed step [s]; by default from :func:`pbmva_exudyn.scenarios.choose_step`.
     steps_per_period : int
-        Steps per period of the highest frequency of interest [-] (at least 20).
+        Steps per period of the highest mesh harmonic of interest at top speed [-] (>= 20).
     mesh_harmonics : int
-        Harmonics of the mesh frequency counted as "of interest" [-]. The Cai-Hayashi
-        stiffness jumps where one and two tooth pairs alternate, so its spectrum falls only as
-        1/n: 12 harmonics at 20 steps each resolve the contact-force peak-to-peak to 1 %.
+        Harmonics of the mesh frequency of interest [-] (3: orders 25, 50, 75).
+    steps_per_mode_period : int
+        Steps per period of the highest natural frequency (the mesh mode) [-]. The
+        Cai-Hayashi stiffness jumps where one and two tooth pairs alternate and each jump
+        kicks the mesh mode; the force peak after a jump converges only to first order in
+        the step. Measured on the wind-turbine pair: 280 steps a mode period give the
+        contact-force peak-to-peak within 1 % (2 % at 140), whatever the speed.
     spectral_radius : float
         Generalized-alpha numerical damping at infinite frequency [-].
     formulation : str
@@ -114,7 +121,8 @@ class SolverSettings:
 
     step: float | None = None
     steps_per_period: int = 20
-    mesh_harmonics: int = 12
+    mesh_harmonics: int = 3
+    steps_per_mode_period: int = 280
     spectral_radius: float = 0.9
     formulation: str = "symbolic"
     output_every: int = 1

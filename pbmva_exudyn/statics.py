@@ -25,7 +25,8 @@ from .builder import InitialState
 from .gear_pair import resolve_meshes
 
 
-def static_state(drivetrain: c.Drivetrain, drive_shaft: str, speed: float, time: float = 0.0) -> InitialState:
+def static_state(drivetrain: c.Drivetrain, drive_shaft: str, speed: float, time: float = 0.0,
+                 drive_angle: float = 0.0) -> InitialState:
     """Equilibrium angles, rigid-body speeds and drive torques at ``time``.
 
     Parameters
@@ -38,6 +39,8 @@ def static_state(drivetrain: c.Drivetrain, drive_shaft: str, speed: float, time:
         Drive shaft speed [rad/s]; the others follow the gear ratios.
     time : float
         Time at which the load tables are read [s].
+    drive_angle : float
+        Angle at which the drive shaft is held [rad].
 
     Raises
     ------
@@ -52,6 +55,8 @@ def static_state(drivetrain: c.Drivetrain, drive_shaft: str, speed: float, time:
         load[index[element.shaft]] -= float(element.at(time))
     meshes = resolve_meshes(drivetrain)
     angles = np.zeros(n)
+    drive = index[drive_shaft]
+    angles[drive] = drive_angle
     # the mesh stiffness depends on the driver's angle: two passes settle it
     for _ in range(2):
         stiffness = np.zeros((n, n))
@@ -66,14 +71,14 @@ def static_state(drivetrain: c.Drivetrain, drive_shaft: str, speed: float, time:
             v = np.zeros(n)
             v[index[s.shaft_a]], v[index[s.shaft_b]] = 1.0, -1.0
             stiffness += s.stiffness * np.outer(v, v)
-        free = [i for i in range(n) if i != index[drive_shaft]]
-        rhs = (load + preload)[free]
+        free = [i for i in range(n) if i != drive]
+        rhs = (load + preload)[free] - stiffness[np.ix_(free, [drive])][:, 0] * drive_angle
         try:
             angles[free] = np.linalg.solve(stiffness[np.ix_(free, free)], rhs)
         except np.linalg.LinAlgError:
             raise ValueError(f"drivetrain {drivetrain.name!r}: a shaft is not held by any stiffness, "
                              "so it has no static equilibrium") from None
-    reaction = stiffness[index[drive_shaft]] @ angles - load[index[drive_shaft]] - preload[index[drive_shaft]]
+    reaction = stiffness[drive] @ angles - load[drive] - preload[drive]
     ratios = drivetrain.speed_ratios(drive_shaft)
     state_angles = {s: float(angles[index[s]]) for s in shafts}
     speeds = {s: speed * ratios[s] for s in shafts}

@@ -107,7 +107,7 @@ def section_fig5_runup(ctx: StudyContext):
         ["steps, step [s], solve time [s]", f"{result.settings['steps']}, {result.settings['step_s']:.3g}, "
                                             f"{result.settings['solve_time_s']:.2f}"]])
     # with the drive shaft held by the source, the mesh mode is that of the driven side alone
-    mode = linear_modes(result.drivetrain, grounded=(result.drive_shaft,)).frequencies[-1]
+    mode = linear_modes(result.drivetrain, grounded=(result.drive_shaft,)).natural_frequencies[-1]
     first_order = result.default_orders()[0]
     speeds = ", ".join(f"order {k * first_order:g} at {mode * 60 / (k * first_order):.0f} rpm" for k in (1, 2, 3))
     ctx.report.paragraph(

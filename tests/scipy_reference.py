@@ -273,18 +273,14 @@ def simulate_nominal(
 
     # constants for the right-hand side
     inv_Ja = 1.0 / J_a
-    inv_Jb = 1.0 / J_b
     rbb_Jb = rb_b / J_b
     TL_Jb = T_load / J_b
     cyc = z_a / TWO_PI                   # mesh cycles per radian of shaft a
-    cyc_w = cyc * w_ref                  # mesh cycles per second at the reference
     e1 = eps - 1.0
     inv_eps = 1.0 / eps
     kq = k_ave / (0.85 * eps)            # K_ave * k1 = kq * (0.55 + 1.8 u (1-u))
-    two_k = 2.0 * kq * 0.55              # two pairs: kq*(1.1 + 1.8 (u1(1-u1) + u2(1-u2)))
     const_k = bool(constant_stiffness)
     spring_terms = tuple(springs)
-    n_spr = len(spring_terms)
     if has_tmd:
         inv_Jt = 1.0 / J_t
     sin = math.sin

@@ -24,6 +24,7 @@ import numpy as np
 import pytest
 
 from pbmva_exudyn import components as c
+from pbmva_exudyn.gear_pair import STIFFNESS_TRANSITION
 from pbmva_exudyn.model_file import load_model
 from pbmva_exudyn.scenarios import nominal, runup
 from pbmva_exudyn.settings import RPM, RunupSettings, SolverSettings
@@ -90,12 +91,29 @@ def _p2p_error(case):
     return np.ptp(f) / np.ptp(f_ref) - 1.0
 
 
+JUMP_GUARD = 2e-3
+"""Mesh cycles around each stiffness jump left out of pointwise comparisons: the force jumps
+there, so a sample that the two solutions place 1e-3 cycle apart (their phase agreement)
+can fall on different sides of it. It also covers the simulator's 1e-5-cycle ramps."""
+
+
+def _away_from_jumps(r):
+    """Window samples farther than :data:`JUMP_GUARD` from a stiffness jump."""
+    p = r.mesh
+    s = np.mod(p.driver_teeth * r.angles[p.driver_shaft][r.in_window()] / (2 * np.pi), 1.0)
+    assert JUMP_GUARD > STIFFNESS_TRANSITION
+    near = (np.abs(s - (p.contact_ratio - 1.0)) < JUMP_GUARD) | (s < JUMP_GUARD) | (s > 1.0 - JUMP_GUARD)
+    return ~near
+
+
 def _assert_agrees(case):
     """p2p within 2 %, and the whole waveform within 2 % of the p2p (pointwise at the same
-    mesh phases: a wrong damping or phase can keep the p2p)."""
-    f, f_ref, _ = case
+    mesh phases away from the jumps: a wrong damping or phase can keep the p2p)."""
+    f, f_ref, r = case
     assert abs(_p2p_error(case)) < 0.02
-    assert np.max(np.abs(f - f_ref)) < 0.02 * np.ptp(f_ref)
+    keep = _away_from_jumps(r)
+    assert keep.mean() > 0.98
+    assert np.max(np.abs(f - f_ref)[keep]) < 0.02 * np.ptp(f_ref)
 
 
 def test_nominal_point_agrees_with_reference():

@@ -12,6 +12,7 @@ from hypothesis import strategies as st  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from pbmva_exudyn import order_analysis as oa  # noqa: E402
+from pbmva_exudyn import waterfall as wf  # noqa: E402
 
 SAMPLING_RATE = 20_000.0  # [Hz]
 RPM = np.pi / 30.0  # [rad/s] per rpm
@@ -145,7 +146,7 @@ def test_invalid_inputs_are_rejected(steady, bad):
 @pytest.fixture(scope="module")
 def run_up_order_map(run_up):
     t, theta, _, x = run_up
-    return oa.order_map(t, x, theta, revolutions_per_block=4, max_order=100)
+    return wf.order_map(t, x, theta, revolutions_per_block=4, max_order=100)
 
 
 @pytest.mark.parametrize("speed_rpm", [600.0, 1000.0, 1200.0])
@@ -173,7 +174,7 @@ def test_order_map_shape_and_speed_tags(run_up_order_map, run_up):
 @pytest.fixture(scope="module")
 def run_up_frequency_map(run_up):
     t, _, speed, x = run_up
-    return oa.frequency_map(t, x, speed, segment_duration=0.05, max_frequency=2500.0)
+    return wf.frequency_map(t, x, speed, segment_duration=0.05, max_frequency=2500.0)
 
 
 @pytest.mark.parametrize("speed_rpm", [500.0, 700.0, 1000.0, 1200.0])
@@ -204,7 +205,7 @@ def test_frequency_map_resonance_stays_at_its_frequency(run_up_frequency_map):
 def test_frequency_map_amplitude_scaling_and_speed_tag():
     t = np.arange(int(1.0 * SAMPLING_RATE)) / SAMPLING_RATE
     speed = 100.0 + 20.0 * t
-    m = oa.frequency_map(t, 1.7 * np.sin(2 * np.pi * 400.0 * t) + 0.3, speed,
+    m = wf.frequency_map(t, 1.7 * np.sin(2 * np.pi * 400.0 * t) + 0.3, speed,
                          segment_duration=0.1, overlap=0.0)
     assert m.time == pytest.approx(0.05 + 0.1 * np.arange(10))
     assert m.speed_rpm == pytest.approx((100.0 + 20.0 * m.time) / RPM, rel=1e-6)
@@ -232,7 +233,7 @@ def test_random_steady_orders_are_recovered(speed_rpm, start_angle, lines):
 
 
 def test_binned_averages_blocks_on_a_common_grid():
-    m = oa.OrderMap(speed_rpm=np.array([90.0, 110.0, 120.0, 380.0]),
+    m = wf.OrderMap(speed_rpm=np.array([90.0, 110.0, 120.0, 380.0]),
                     orders=np.array([25.0, 50.0]),
                     amplitude=np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0], [7.0, 8.0]]))
     binned = m.binned([0.0, 100.0, 200.0, 300.0, 400.0])
@@ -266,7 +267,7 @@ def test_plots_label_axes_with_units(run_up_order_map, run_up_frequency_map):
         np.testing.assert_allclose(line.get_ydata(), n * line.get_xdata() / 60.0)
     plt.close(ax.figure)
 
-    ax = oa.plot_order_slices({"original": run_up_order_map,
+    ax = wf.plot_order_slices({"original": run_up_order_map,
                                "binned": run_up_order_map.binned(np.arange(200, 1300, 100))},
                               [25, 50], amplitude_label="Torque [N m]")
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("Shaft speed [rpm]", "Torque [N m]")

@@ -110,7 +110,7 @@ def test_tooth_separation_near_resonance_of_the_lightly_damped_pair():
     """The reference pair (zeta 0.08) loses contact just below its mesh resonance; the
     wind-turbine pair (zeta 0.707) keeps contact at its nominal point."""
     ref = load_model(Path(__file__).parent.parent / "models" / "reference_gear_pair.toml")
-    resonance = linear_modes(ref.drivetrain).frequencies[-1] * 60 / 50 * RPM
+    resonance = linear_modes(ref.drivetrain).natural_frequencies[-1] * 60 / 50 * RPM
     op = OperatingPoint("input", 0.9 * resonance, "output", 100.0)
     r = nominal(ref.drivetrain, op, ref.controller)
     loss = r.contact_loss_fraction()
