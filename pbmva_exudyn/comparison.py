@@ -358,20 +358,9 @@ def run_runup(plant, op, runup: RunupSettings, controller=None, solver: SolverSe
     except SolverError as err:
         if err.time > _START_FAILURE * runup.ramp_time:
             raise
-    else:
-        result.settings["start_speed_rpm"] = 0.0
-        return result
-    # scenarios.runup always ramps from rest: the same drive with a ramp from the start speed
-    start = START_SPEED_FRACTION * runup.end_speed
-    dt, gains = scenarios.runup_drivetrain(plant, op, runup, controller)
-    drive = dt.of_type(c.SpeedController, c.SpeedSource)[0]
-    ramp = c.SpeedProfile.ramp(runup.end_speed, runup.ramp_time, start)
-    dt = dt.replace(add=(dataclasses.replace(drive, profile=ramp),), remove_types=(type(drive),))
-    end_time = runup.ramp_time + runup.hold_time
-    extra = dict(gains, end_speed_rpm=runup.end_speed / RPM, ramp_time_s=runup.ramp_time,
-                 load_torque_Nm=op.load_torque, start_speed_rpm=start / RPM)
-    return scenarios._solve(dt, op.drive_shaft, start, runup.end_speed, end_time, solver, "runup",
-                            (0.0, end_time), extra)
+        result = scenarios.runup(plant, op, dataclasses.replace(runup, start_speed=START_SPEED_FRACTION
+                                                                 * runup.end_speed), solver, controller)
+    return result
 
 
 @dataclass
