@@ -30,7 +30,7 @@ import numpy as np
 
 from . import components as c
 from .gear_pair import MeshParameters, resolve_meshes
-from .mesh_stiffness import NUMPY_OPS, symbolic_ops
+from .mesh_stiffness import Ops, symbolic_ops
 
 FORMULATIONS = ("symbolic", "python", "linear")
 
@@ -84,8 +84,9 @@ class _Kit:
             # one vector node: the expression tree evaluates the scalar once, not per component
             self.scaled = lambda value, factors: value * esym.Vector([float(f) for f in factors])
         else:
-            self.mesh_ops = NUMPY_OPS
-            self.sin, self.max, self.where = math.sin, max, lambda cond, a, b: a if cond else b
+            self.mesh_ops = Ops(mod=lambda x, y: x % y, where=lambda cond, a, b: a if cond else b,
+                                clip01=lambda x: min(1.0, max(0.0, x)))
+            self.sin, self.max, self.where = math.sin, max, self.mesh_ops.where
             self.real = float
             self.scaled = lambda value, factors: [value * f for f in factors]
 
@@ -127,11 +128,8 @@ def _spring_torque(kit, spring: c.MagneticSpring):
 
 def _active_torque(kit, active: c.ActiveRippleCancellation):
     """Coordinate spring user function of the drive's cancelling torque (angle and speed)."""
-    def clip(x):
-        return kit.where(x < 0.0, kit.real(0.0), kit.where(x > 1.0, kit.real(1.0), x))
-
     def active_torque(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-        return -active.torque(displacement, velocity, kit.sin, clip)
+        return -active.torque(displacement, velocity, kit.sin, kit.mesh_ops.clip01)
     return active_torque
 
 

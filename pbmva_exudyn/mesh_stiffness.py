@@ -31,13 +31,16 @@ class Ops:
         ``mod(x, y)`` with the sign of ``y`` (numpy semantics).
     where : callable
         ``where(cond, a, b)``: ``a`` where ``cond`` holds, else ``b``.
+    clip01 : callable
+        ``clip01(x)``: ``x`` limited to [0, 1].
     """
 
     mod: Callable
     where: Callable
+    clip01: Callable
 
 
-NUMPY_OPS = Ops(mod=np.mod, where=np.where)
+NUMPY_OPS = Ops(mod=np.mod, where=np.where, clip01=lambda x: np.clip(x, 0.0, 1.0))
 
 
 def symbolic_ops() -> Ops:
@@ -75,7 +78,11 @@ def symbolic_ops() -> Ops:
     def where(cond, a, b):
         return esym.IfThenElse(real(cond), real(a), real(b))
 
-    return Ops(mod=mod, where=where)
+    def clip01(x):
+        # min/max use their argument once; a pair of IfThenElse would evaluate it three times
+        return esym.min(esym.Real(1.0), esym.max(esym.Real(0.0), real(x)))
+
+    return Ops(mod=mod, where=where, clip01=clip01)
 
 
 def _check_contact_ratio(contact_ratio):
@@ -142,10 +149,8 @@ def normalised_stiffness(mesh_position, contact_ratio, ops=NUMPY_OPS, transition
     trailing = scale * (0.55 + a1 + a2 + s * (a1 + 2.0 * a2 + a2 * s))
     if not transition:
         return ops.where(s < contact_ratio - 1.0, one_pair + trailing, one_pair)
-    leaving = (contact_ratio - 1.0 - s) / transition
-    leaving = ops.where(leaving > 1.0, 1.0, ops.where(leaving < 0.0, 0.0, leaving))
-    entering = (s - 1.0 + transition) / transition
-    entering = ops.where(entering < 0.0, 0.0, entering)
+    leaving = ops.clip01((contact_ratio - 1.0 - s) / transition)
+    entering = ops.clip01((s - 1.0 + transition) / transition)
     # the entering pair starts at k1(0) = 0.55 scale
     return one_pair + leaving * trailing + entering * (0.55 * scale)
 
