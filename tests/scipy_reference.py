@@ -163,6 +163,48 @@ def _check_eps(eps: float) -> None:
         raise ValueError(f"contact ratio eps must be in (1, 2) for this spur-gear model, got {eps}")
 
 
+def _mesh_force_function(z_a, eps, k_ave, c, backlash, constant_stiffness):
+    """``force(theta_a, delta, delta_dot)`` of the project formula, with the constants bound
+    once (both scenarios' right-hand sides call it at every evaluation)."""
+    cyc = z_a / TWO_PI                   # mesh cycles per radian of shaft a
+    e1 = eps - 1.0
+    inv_eps = 1.0 / eps
+    kq = k_ave / (0.85 * eps)            # K_ave * k1 = kq * (0.55 + 1.8 u (1-u))
+    floor = math.floor
+
+    def force(th, d, vd):
+        if constant_stiffness:
+            K = k_ave
+        else:
+            x = cyc * th
+            s = x - floor(x)
+            u1 = s * inv_eps
+            if s < e1:
+                u2 = u1 + inv_eps
+                K = kq * (1.1 + 1.8 * (u1 * (1.0 - u1) + u2 * (1.0 - u2)))
+            else:
+                K = kq * (0.55 + 1.8 * u1 * (1.0 - u1))
+        if backlash == 0.0:
+            F = K * d + c * vd
+        elif d > backlash:
+            F = K * (d - backlash) + c * vd
+        else:
+            return 0.0
+        return F if F > 0.0 else 0.0
+    return force
+
+
+def _force_arrays(theta_a, d, vd, z_a, eps, k_ave, c, backlash, constant_stiffness):
+    """``(K_m, F)`` over a solution (vectorised form of :func:`_mesh_force_function`)."""
+    if constant_stiffness:
+        K = np.full_like(d, k_ave)
+    else:
+        K = k_ave * stiffness_factor(z_a * theta_a / TWO_PI, eps)
+    if backlash == 0.0:
+        return K, np.maximum(0.0, K * d + c * vd)
+    return K, np.where(d > backlash, np.maximum(0.0, K * (d - backlash) + c * vd), 0.0)
+
+
 def _atol_vector(atol, rtol: float, scales: Sequence[float]) -> np.ndarray | float:
     if atol is None:
         return rtol * np.asarray(scales, dtype=float)
@@ -275,16 +317,11 @@ def simulate_nominal(
     inv_Ja = 1.0 / J_a
     rbb_Jb = rb_b / J_b
     TL_Jb = T_load / J_b
-    cyc = z_a / TWO_PI                   # mesh cycles per radian of shaft a
-    e1 = eps - 1.0
-    inv_eps = 1.0 / eps
-    kq = k_ave / (0.85 * eps)            # K_ave * k1 = kq * (0.55 + 1.8 u (1-u))
-    const_k = bool(constant_stiffness)
+    force = _mesh_force_function(z_a, eps, k_ave, c, bl, bool(constant_stiffness))
     spring_terms = tuple(springs)
     if has_tmd:
         inv_Jt = 1.0 / J_t
     sin = math.sin
-    floor = math.floor
 
     def rhs(t, y):
         if has_tmd:
@@ -292,28 +329,7 @@ def simulate_nominal(
         else:
             pa, d, wa, vd = y.tolist()
         th = w_ref * t + pa
-        # mesh stiffness (inlined for speed)
-        if const_k:
-            K = k_ave
-        else:
-            x = cyc * th
-            s = x - floor(x)
-            u1 = s * inv_eps
-            if s < e1:
-                u2 = u1 + inv_eps
-                K = kq * (1.1 + 1.8 * (u1 * (1.0 - u1) + u2 * (1.0 - u2)))
-            else:
-                K = kq * (0.55 + 1.8 * u1 * (1.0 - u1))
-        if bl == 0.0:
-            F = K * d + c * vd
-            if F < 0.0:
-                F = 0.0
-        elif d > bl:
-            F = K * (d - bl) + c * vd
-            if F < 0.0:
-                F = 0.0
-        else:
-            F = 0.0
+        F = force(th, d, vd)
         Ta = T0 - kp * wa + ki * (phi0 - pa) - rb_a * F
         for A, n, ph in spring_terms:
             Ta += A * sin(n * th + ph)
@@ -347,14 +363,7 @@ def simulate_nominal(
     omega_a = w_ref + wa
     theta_b = (rb_a * theta_a - d) / rb_b
     omega_b = (rb_a * omega_a - vd) / rb_b
-    if const_k:
-        K = np.full_like(t, k_ave)
-    else:
-        K = k_ave * stiffness_factor(cyc * theta_a, eps)
-    if bl == 0.0:
-        F = np.maximum(0.0, K * d + c * vd)
-    else:
-        F = np.where(d > bl, np.maximum(0.0, K * (d - bl) + c * vd), 0.0)
+    K, F = _force_arrays(theta_a, d, vd, z_a, eps, k_ave, c, bl, constant_stiffness)
     T_motor = T0 - kp * wa + ki * (phi0 - pa)
     T_spr = np.zeros_like(t)
     for A, n, ph in spring_terms:
@@ -440,12 +449,7 @@ def simulate_runup(
 
     rbb_Jb = rb_b / J_b
     TL_Jb = T_load / J_b
-    cyc = z_a / TWO_PI
-    e1 = eps - 1.0
-    inv_eps = 1.0 / eps
-    kq = k_ave / (0.85 * eps)
-    const_k = bool(constant_stiffness)
-    floor = math.floor
+    force = _mesh_force_function(z_a, eps, k_ave, c, bl, bool(constant_stiffness))
 
     def make_rhs(ramping):
         acc_a = rb_a * alpha if ramping else 0.0
@@ -456,27 +460,7 @@ def simulate_runup(
                 th = 0.5 * alpha * t * t
             else:
                 th = theta_ramp + w_end * (t - t_ramp)
-            if const_k:
-                K = k_ave
-            else:
-                x = cyc * th
-                s = x - floor(x)
-                u1 = s * inv_eps
-                if s < e1:
-                    u2 = u1 + inv_eps
-                    K = kq * (1.1 + 1.8 * (u1 * (1.0 - u1) + u2 * (1.0 - u2)))
-                else:
-                    K = kq * (0.55 + 1.8 * u1 * (1.0 - u1))
-            if bl == 0.0:
-                F = K * d + c * vd
-                if F < 0.0:
-                    F = 0.0
-            elif d > bl:
-                F = K * (d - bl) + c * vd
-                if F < 0.0:
-                    F = 0.0
-            else:
-                F = 0.0
+            F = force(th, d, vd)
             return [vd, acc_a - rb_b * (rbb_Jb * F - TL_Jb)]
 
         return rhs
@@ -522,11 +506,7 @@ def simulate_runup(
     omega_a = np.where(ramp, alpha * t, w_end)
     theta_b = (rb_a * theta_a - d) / rb_b
     omega_b = (rb_a * omega_a - vd) / rb_b
-    K = np.full_like(t, k_ave) if const_k else k_ave * stiffness_factor(cyc * theta_a, eps)
-    if bl == 0.0:
-        F = np.maximum(0.0, K * d + c * vd)
-    else:
-        F = np.where(d > bl, np.maximum(0.0, K * (d - bl) + c * vd), 0.0)
+    K, F = _force_arrays(theta_a, d, vd, z_a, eps, k_ave, c, bl, constant_stiffness)
     return {
         "t": t, "theta_a": theta_a, "theta_b": theta_b, "omega_a": omega_a, "omega_b": omega_b,
         "delta": d, "delta_dot": vd, "force": F, "stiffness": K,
