@@ -110,7 +110,7 @@ def _piecewise(kit, t, times, values, integral=False):
 def _mesh_force(kit, p: MeshParameters):
     """Mesh user function ``(mbs, t, itemNumber, q, q_t) -> [torque_a, torque_b]``."""
     def mesh_force(mbs, t, itemNumber, q, q_t):
-        delta = p.driver_radius * q[0] - p.driven_radius * q[1] - p.backlash
+        delta = p.deflection(q[0], q[1])
         rate = p.driver_radius * q_t[0] - p.driven_radius * q_t[1]
         force = kit.max(kit.real(0.0), p.stiffness(q[0], kit.mesh_ops) * delta + p.damping * rate)
         if p.backlash:

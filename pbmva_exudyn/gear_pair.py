@@ -77,7 +77,7 @@ class MeshParameters:
         """K_m at the driver angle [N/m]; with symbolic ``ops`` an exudyn expression."""
         if self.constant_stiffness:
             return self.k_ave
-        position = self.driver_teeth * theta_driver / (2.0 * math.pi)
+        position = theta_driver * (self.driver_teeth / (2.0 * math.pi))
         return self.k_ave * mesh_stiffness.normalised_stiffness(position, self.contact_ratio, ops,
                                                                 STIFFNESS_TRANSITION)
 
@@ -98,7 +98,8 @@ class MeshParameters:
 
     def deflection(self, theta_a, theta_b):
         """Line-of-action deflection less backlash [m]."""
-        return self.driver_radius * theta_a - self.driven_radius * theta_b - self.backlash
+        delta = self.driver_radius * theta_a - self.driven_radius * theta_b
+        return delta - self.backlash if self.backlash else delta
 
     def contact_force(self, theta_a, theta_b, omega_a, omega_b):
         """``F = max(0, K_m delta + c d(delta)/dt)`` [N]; zero while the gap is open."""

@@ -70,10 +70,10 @@ def symbolic_ops() -> Ops:
         return value if isinstance(value, esym.Real) else esym.Real(float(value))
 
     def mod(x, y):
-        # floor gives numpy's sign convention (esym.mod is C fmod) in one node, which matters
+        # floor gives numpy's sign convention (esym.mod is C fmod) in few nodes, which matters
         # because the expression tree evaluates every use of the result again
         x = real(x)
-        return x - y * esym.floor(x / y)
+        return x - esym.floor(x) if y == 1.0 else x - y * esym.floor(x / y)
 
     def where(cond, a, b):
         return esym.IfThenElse(real(cond), real(a), real(b))
@@ -149,8 +149,9 @@ def normalised_stiffness(mesh_position, contact_ratio, ops=NUMPY_OPS, transition
     trailing = scale * (0.55 + a1 + a2 + s * (a1 + 2.0 * a2 + a2 * s))
     if not transition:
         return ops.where(s < contact_ratio - 1.0, one_pair + trailing, one_pair)
-    leaving = ops.clip01((contact_ratio - 1.0 - s) / transition)
-    entering = ops.clip01((s - 1.0 + transition) / transition)
+    inverse = 1.0 / transition
+    leaving = ops.clip01((contact_ratio - 1.0) * inverse - s * inverse)
+    entering = ops.clip01(s * inverse - (1.0 - transition) * inverse)
     # the entering pair starts at k1(0) = 0.55 scale
     return one_pair + leaving * trailing + entering * (0.55 * scale)
 
