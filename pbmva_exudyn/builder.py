@@ -33,6 +33,8 @@ from .gear_pair import MeshParameters, resolve_meshes
 from .mesh_stiffness import Ops, symbolic_ops
 
 FORMULATIONS = ("symbolic", "python", "linear")
+METHODS = ("generalized_alpha", "explicit_midpoint", "rk4")
+"""Time integrators of :meth:`BuiltSystem.solve` (``SolverSettings.method`` adds ``"auto"``)."""
 
 
 class SolverError(RuntimeError):
@@ -304,8 +306,9 @@ class BuiltSystem:
             markerNumbers=[self.markers[tmd.shaft], self.markers[tmd.name]], stiffness=tmd.stiffness,
             damping=tmd.damping))
 
-    def solve(self, end_time: float, step: float, spectral_radius: float = 0.9, output_every: int = 1) -> RawSolution:
-        """Integrate with generalized-alpha at a fixed step.
+    def solve(self, end_time: float, step: float, spectral_radius: float = 0.9, output_every: int = 1,
+              method: str = "generalized_alpha") -> RawSolution:
+        """Integrate at a fixed step with generalized-alpha or an explicit Runge-Kutta method.
 
         Raises
         ------
@@ -313,20 +316,30 @@ class BuiltSystem:
             With the time reached and the cause (Newton failure, NaN).
         """
         exu = self.exu
+        if method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}, got {method!r}")
         steps = int(round(end_time / step))
         settings = exu.SimulationSettings()
-        settings.timeIntegration.numberOfSteps = steps
-        settings.timeIntegration.endTime = steps * step
-        settings.timeIntegration.verboseMode = 0
-        settings.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
-        settings.timeIntegration.newton.useModifiedNewton = True
+        ti = settings.timeIntegration
+        ti.numberOfSteps = steps
+        ti.endTime = steps * step
+        ti.verboseMode = 0
+        ti.generalizedAlpha.spectralRadius = spectral_radius
+        ti.newton.useModifiedNewton = True
         # a shrinking step would hide a step that is too large for the model
-        settings.timeIntegration.adaptiveStep = False
+        ti.adaptiveStep = False
+        ti.automaticStepSize = False
+        ti.explicit.computeEndOfStepAccelerations = False
         settings.solution.file.write = False
         settings.solution.sensors.writePeriod = step * output_every * (1 - 1e-9)
         printing = exu.config.printToConsole
         exu.config.printToConsole = False
-        solver = exu.MainSolverImplicitSecondOrder()
+        if method == "generalized_alpha":
+            solver = exu.MainSolverImplicitSecondOrder()
+        else:
+            ti.solverType = {"explicit_midpoint": exu.DynamicSolverType.ExplicitMidpoint,
+                             "rk4": exu.DynamicSolverType.RK44}[method]
+            solver = exu.MainSolverExplicit()
         started = _time.perf_counter()
         try:
             ok = solver.SolveSystem(self.mbs, settings)
@@ -352,7 +365,9 @@ class BuiltSystem:
 
 
 def _failure_cause(solver) -> str:
-    """Why generalized-alpha stopped, from its convergence flags."""
+    """Why the integration stopped, from generalized-alpha's convergence flags."""
+    if not hasattr(solver, "conv"):
+        return solver.GetErrorString().strip() or "the explicit integration stopped"
     conv = solver.conv
     if conv.massMatrixNotInvertible:
         return "the mass matrix is not invertible (a shaft without inertia?)"

@@ -140,9 +140,15 @@ def _solve(dt, drive_shaft, speed, max_speed, end_time, solver, scenario, window
         # a kink of the speed profile between two steps would leave a velocity transient
         step = breakpoint / math.ceil(breakpoint / step)
     system = build(dt, static_state(dt, drive_shaft, speed, drive_angle=drive_angle), solver.formulation)
-    raw = system.solve(end_time, step, solver.spectral_radius, solver.output_every)
+    method = solver.method
+    if method == "auto":
+        method = "generalized_alpha" if dt.of_type(c.SpeedSource) else "explicit_midpoint"
+    elif method != "generalized_alpha" and dt.of_type(c.SpeedSource):
+        raise ScenarioError(f"method {method!r} cannot drive a speed source in exudyn (the prescribed angle is "
+                            "dropped): use generalized_alpha or a speed-controlled run-up")
+    raw = system.solve(end_time, step, solver.spectral_radius, solver.output_every, method)
     return Result.from_raw(raw, system, scenario, drive_shaft, window,
-                           dict(extra, step_s=step, formulation=solver.formulation))
+                           dict(extra, step_s=step, formulation=solver.formulation, method=method))
 
 
 def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSettings = ControllerSettings(),

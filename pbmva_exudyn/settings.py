@@ -111,6 +111,16 @@ class SolverSettings:
         contact-force peak-to-peak within 1 % (2 % at 140), whatever the speed.
     spectral_radius : float
         Generalized-alpha numerical damping at infinite frequency [-].
+    method : str
+        ``"auto"`` (default), ``"generalized_alpha"`` (implicit), ``"explicit_midpoint"`` or
+        ``"rk4"``. Auto takes the explicit midpoint rule, which needs no Newton iteration at
+        the stiffness jumps and at the default step matches generalized-alpha's accuracy at
+        0.6 of its time; a drivetrain with a speed source gets generalized-alpha, because
+        exudyn's explicit solvers drop the source's prescribed-angle function (the shaft
+        would stand still). DESIGN-NOTES warns that an explicit RK44 once gave a wrong mean
+        contact force (40 instead of 33 kN); sampled at every step (not exudyn's default 10 ms
+        sensor period, which aliases the 417 Hz ripple) the explicit midpoint rule gives
+        33247.6 N against 33255.6 N from torque balance, and the tests check it.
     formulation : str
         ``"symbolic"`` (compiled user functions, default), ``"python"`` (plain Python user
         functions, a cross-check) or ``"linear"`` (constant stiffness mesh as a linear
@@ -124,6 +134,7 @@ class SolverSettings:
     mesh_harmonics: int = 3
     steps_per_mode_period: int = 280
     spectral_radius: float = 0.9
+    method: str = "auto"
     formulation: str = "symbolic"
     output_every: int = 1
 

@@ -72,16 +72,17 @@ def _reference_nominal(r, times):
 
 
 @functools.lru_cache(maxsize=None)
-def _nominal_case(step_multiple=1, absorber=None, op=OP):
+def _nominal_case(step_multiple=1, absorber=None, op=OP, method="auto"):
     """``(exudyn window force, reference force at the same mesh phases, exudyn run)``.
 
-    ``step_multiple`` times the default step; ``absorber`` None, ``"pbmva"`` or ``"tmd"``.
+    ``step_multiple`` times the default step; ``absorber`` None, ``"pbmva"`` or ``"tmd"``;
+    ``method`` the integrator (auto: the explicit midpoint rule for the nominal point).
     """
     plant = PLANT.replace(add={None: (), "pbmva": PBMVA, "tmd": (TMD,)}[absorber])
     step = None
     if step_multiple != 1:
         step = step_multiple * _nominal_case(1, absorber, op)[2].settings["step_s"]
-    r = nominal(plant, op, CTRL, SolverSettings(step=step), end_time=END_TIME)
+    r = nominal(plant, op, CTRL, SolverSettings(step=step, method=method), end_time=END_TIME)
     k = r.in_window()
     return r.contact_force[r.mesh.name][k], _reference_nominal(r, r.time[k])["force"], r
 
@@ -175,18 +176,32 @@ def test_runup_envelope_agrees_with_reference():
     assert worst < 0.02
 
 
+def _continuous_p2p(r):
+    """p2p of the reference sampled every 0.5 us over the window of run ``r``."""
+    k = r.in_window()
+    return np.ptp(_reference_nominal(r, np.arange(r.time[k][0], r.time[k][-1], 5e-7))["force"])
+
+
 def test_p2p_with_the_switch_instants_approaches_the_continuous_peak():
-    """metrics() adds the force on both sides of each stiffness jump to the samples: its
-    p2p is within 1.5 % of the reference sampled every 0.5 us, closer than the plain
-    samples, and converges as the step shrinks."""
+    """metrics() adds the force at the ends of each stiffness ramp to the samples. With
+    generalized-alpha, whose samples undershoot the peak after a jump, that p2p is within
+    1.5 % of the reference sampled every 0.5 us, closer than the plain samples, and
+    converges as the step shrinks."""
     errors = []
     for multiple in (2, 1):
-        _, _, r = _nominal_case(multiple)
-        k = r.in_window()
-        fine = np.arange(r.time[k][0], r.time[k][-1], 5e-7)
-        continuous = np.ptp(_reference_nominal(r, fine)["force"])
+        r = _nominal_case(multiple, method="generalized_alpha")[2]
+        continuous = _continuous_p2p(r)
         m = r.metrics()
         errors.append(abs(m["contact_force_p2p_N"] / continuous - 1.0))
         assert errors[-1] < abs(m["contact_force_p2p_sampled_N"] / continuous - 1.0)
     assert errors[1] < errors[0]
     assert errors[1] < 0.015
+
+
+@pytest.mark.parametrize("absorber", [None, "pbmva", "tmd"])
+def test_default_integrator_reaches_one_percent_of_the_continuous_p2p(absorber):
+    """The default (explicit midpoint, 280 steps a mesh-mode period) against the continuous
+    peak-to-peak: within 1 %, and generalized-alpha at the same step within 1 % too."""
+    for method in ("auto", "generalized_alpha"):
+        r = _nominal_case(absorber=absorber, method=method)[2]
+        assert r.metrics()["contact_force_p2p_N"] == pytest.approx(_continuous_p2p(r), rel=0.01)

@@ -173,15 +173,19 @@ def test_bad_scenario_options_raise_clear_errors():
         nominal(PLANT, OP, CTRL, SolverSettings(step=5e-4))
     with pytest.raises(ScenarioError, match="not a shaft"):
         nominal(PLANT, OperatingPoint("fast", 100.0, "medium", 15e3), CTRL)
+    with pytest.raises(ScenarioError, match="cannot drive a speed source"):
+        runup(PLANT, OP, RunupSettings(ramp_time=0.2), SolverSettings(method="rk4"))
 
 
-def test_solver_failure_reports_time_and_cause(capsys, monkeypatch):
-    # a negative TMD stiffness makes the system unstable: the motion grows until Newton fails
+@pytest.mark.parametrize("method, cause", [("generalized_alpha", "Newton"), ("explicit_midpoint", "NaN")])
+def test_solver_failure_reports_time_and_cause(capsys, monkeypatch, method, cause):
+    # a negative TMD stiffness makes the system unstable: the motion grows until Newton
+    # fails (implicit) or the numbers overflow (explicit)
     unstable = PLANT.replace(add=[c.TunedMassDamper("bad", "fast", 0.1, -1e7, 0.0)])
     with pytest.raises(SolverError) as err:
-        nominal(unstable, OP, CTRL)
+        nominal(unstable, OP, CTRL, SolverSettings(method=method))
     assert 0.001 < err.value.time < 0.143
-    assert "Newton" in err.value.cause
+    assert cause in err.value.cause
     def failing(*args, **kwargs):
         raise err.value
     import pbmva_exudyn.scenarios
