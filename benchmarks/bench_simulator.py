@@ -49,6 +49,10 @@ TIGHT = ("DOP853", 1e-11)
 TARGETS = {"solve_ivp": 5.0, "floor": 2.0}
 
 
+COARSE_STEP = 1.5
+"""Step multiple of the extra exudyn row: about the coarsest step still within 1 % of the p2p."""
+
+
 def _timed(function):
     started = time.perf_counter()
     value = function()
@@ -85,9 +89,9 @@ class Reference:
                                 method=method, rtol=rtol)
 
 
-def _exudyn(formulation):
+def _exudyn(formulation, step=None):
     m = MODEL
-    return nominal(m.drivetrain, m.operating_point, m.controller, SolverSettings(formulation=formulation),
+    return nominal(m.drivetrain, m.operating_point, m.controller, SolverSettings(step=step, formulation=formulation),
                    end_time=END_TIME)
 
 
@@ -111,7 +115,8 @@ def _profile(repeat):
     build_python, _ = _best(repeat, lambda: build(dt, state, "python"))
     # the Python build is the same system without recording the expressions
     parts["  of which recording the expressions (vs Python build)"] = parts["build, symbolic"] - build_python
-    solves = [_timed(lambda s=s: s.solve(END_TIME, step, solver.spectral_radius, solver.output_every))
+    method = _exudyn("symbolic").settings["method"]
+    solves = [_timed(lambda s=s: s.solve(END_TIME, step, solver.spectral_radius, solver.output_every, method))
               for s in systems]
     raws = [raw for _, raw in solves]
     parts["exudyn SolveSystem"] = min(raw.solve_time for raw in raws)
@@ -137,6 +142,12 @@ def main(argv=None):
         rows[label] = dict(solve=min(r.settings["solve_time_s"] for r in runs), call=call, r=runs[0],
                            work=f"{runs[0].settings['steps']} steps", p2p=_p2p(runs[0]))
     default = rows["exudyn symbolic (default)"]["r"]
+    # the cheapest solve_ivp tolerances within 1 % are compared below; this is exudyn's counterpart
+    coarse = COARSE_STEP * default.settings["step_s"]
+    call, runs = _best(n, lambda: _exudyn("symbolic", coarse))
+    rows[f"exudyn symbolic, {COARSE_STEP:g}x step"] = dict(
+        solve=min(r.settings["solve_time_s"] for r in runs), call=call, r=runs[0],
+        work=f"{runs[0].settings['steps']} steps", p2p=_p2p(runs[0]))
     reference = Reference(default)
     tight = reference.run(*TIGHT)
     tight_p2p = float(np.ptp(tight["force"]))
@@ -151,7 +162,7 @@ def main(argv=None):
 
     print(f"Nominal wind-turbine point: {default.settings['speed_rpm']:.0f} rpm, "
           f"{default.settings['load_torque_Nm'] / 1e3:g} kNm, {END_TIME} s simulated, best of {n}")
-    print(f"exudyn: generalized-alpha, {default.settings['steps']} steps of {step:.3g} s (the default step); "
+    print(f"exudyn: {default.settings['method']}, {default.settings['steps']} steps of {step:.3g} s (the default step); "
           f"window {t0:.4g}-{t1:.4g} s, {reference.window_times.size} samples")
     print(f"tight reference {TIGHT[0]} rtol {TIGHT[1]:g} at exudyn's output phases: p2p {tight_p2p:.1f} N "
           f"(sampled every 0.5 us: {np.ptp(fine['force']):.1f} N)")
@@ -167,15 +178,18 @@ def main(argv=None):
           " the floor has constant stiffness, so it has no ripple to compare)")
     print()
     ours = rows["exudyn symbolic (default)"]
-    print("speed-up of the default path (solve / call):")
-    comparisons = [(label, "solve_ivp") for label in rows if label.startswith("solve_ivp")]
-    comparisons.append(("exudyn python user functions", None))
-    for label, target in comparisons:
-        row = rows[label]
-        solve, call = row["solve"] / ours["solve"], row["call"] / ours["call"]
-        verdict = "" if target is None else (
-            f"   target >= {TARGETS[target]:g}x: {'met' if min(solve, call) >= TARGETS[target] else 'MISSED'}")
-        print(f"  vs {label:30s} {solve:6.2f}x / {call:6.2f}x{verdict}")
+    for name in ("exudyn symbolic (default)", f"exudyn symbolic, {COARSE_STEP:g}x step"):
+        mine = rows[name]
+        print(f"speed-up of {name} (solve / call):")
+        comparisons = [(label, "solve_ivp") for label in rows if label.startswith("solve_ivp")]
+        if mine is ours:
+            comparisons.append(("exudyn python user functions", None))
+        for label, target in comparisons:
+            row = rows[label]
+            solve, call = row["solve"] / mine["solve"], row["call"] / mine["call"]
+            verdict = "" if target is None else (
+                f"   target >= {TARGETS[target]:g}x: {'met' if min(solve, call) >= TARGETS[target] else 'MISSED'}")
+            print(f"  vs {label:30s} {solve:6.2f}x / {call:6.2f}x{verdict}")
     floor = rows["exudyn linear mesh (floor)"]
     solve, call = ours["solve"] / floor["solve"], ours["call"] / floor["call"]
     print(f"  default / floor (slowdown)        {solve:6.2f}x / {call:6.2f}x   target <= {TARGETS['floor']:g}x: "
