@@ -27,6 +27,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from pbmva_exudyn import comparison
+from pbmva_exudyn import sweeps
 from pbmva_exudyn.absorbers import PbmvaDesign
 from pbmva_exudyn.model_file import load_model
 from pbmva_exudyn.settings import RunupSettings
@@ -81,7 +82,7 @@ def main():
     def sweep(label, workers):
         load = os.getloadavg()[0]
         start = time.perf_counter()
-        result = comparison.sweep_systems(model, systems, speeds, torques, workers=workers, progress=False)
+        result = sweeps.sweep_systems(model, systems, speeds, torques, workers=workers, progress=False)
         wall = time.perf_counter() - start
         print(f"sweep, {runs} runs, {label}: {wall:.2f} s ({runs / wall:.1f} runs/s; load before {load:.2f})")
         return result, wall

@@ -162,7 +162,8 @@ def main(argv=None):
 
     print(f"Nominal wind-turbine point: {default.settings['speed_rpm']:.0f} rpm, "
           f"{default.settings['load_torque_Nm'] / 1e3:g} kNm, {END_TIME} s simulated, best of {n}")
-    print(f"exudyn: {default.settings['method']}, {default.settings['steps']} steps of {step:.3g} s (the default step); "
+    print(f"exudyn: {default.settings['method']}, {default.settings['steps']} steps of {step:.3g} s "
+          "(the default step); "
           f"window {t0:.4g}-{t1:.4g} s, {reference.window_times.size} samples")
     print(f"tight reference {TIGHT[0]} rtol {TIGHT[1]:g} at exudyn's output phases: p2p {tight_p2p:.1f} N "
           f"(sampled every 0.5 us: {np.ptp(fine['force']):.1f} N)")

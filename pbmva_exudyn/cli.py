@@ -131,7 +131,8 @@ def cmd_simulate(args):
             runup = dataclasses.replace(runup, end_speed=op.speed)
         result = scenarios.runup(plant, op, runup, _solver(args))
     m = _write_result(result, args)
-    print(f"{model.name}: {args.scenario} scenario, {m['steps']} steps of {m['step_s']:.3g} s in {m['solve_time_s']:.2f} s")
+    print(f"{model.name}: {args.scenario} scenario, {m['steps']} steps of {m['step_s']:.3g} s "
+          f"in {m['solve_time_s']:.2f} s")
     rows = [("contact force mean [kN]", m["contact_force_mean_N"] / 1e3),
             ("contact force p2p [kN]", m["contact_force_p2p_N"] / 1e3),
             ("transmitted torque p2p [kNm]", m["transmitted_torque_p2p_Nm"] / 1e3),
@@ -191,7 +192,7 @@ def cmd_runup(args):
 
 def cmd_sweep(args):
     """Nominal-scenario sweep over speeds and torques of one system."""
-    from .comparison import sweep_study
+    from .sweeps import sweep_study
 
     model = _load(args)
     speeds = [float(v) for v in _number_list(args.speeds, "--speeds")]

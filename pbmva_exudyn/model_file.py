@@ -208,7 +208,8 @@ def _check_references(reader, tables):
         for i, d in enumerate(tables.get(kind, [])):
             for key in keys:
                 if d[key] not in shafts:
-                    reader.fail(f"{kind}[{i}].{key}", d[key], f"no gear or inertia sits on this shaft (shafts: {sorted(shafts)})")
+                    reader.fail(f"{kind}[{i}].{key}", d[key],
+                                f"no gear or inertia sits on this shaft (shafts: {sorted(shafts)})")
     for i, d in enumerate(tables.get("mesh", [])):
         for key in ("driver", "driven"):
             if d[key] not in gears:
@@ -233,7 +234,8 @@ def _check_contact_ratios(reader, drivetrain, tables):
         eps = contact_ratio(drivetrain[d["driver"]].geometry, drivetrain[d["driven"]].geometry)
         if not low <= eps < high:
             reader.fail(f"mesh[{i}]", f"contact ratio {eps:.4f} from geometry",
-                        f"outside [{low}, {high}) where the Cai-Hayashi model holds; set mesh.contact_ratio or change the gears")
+                        f"outside [{low}, {high}) where the Cai-Hayashi model holds; "
+                        "set mesh.contact_ratio or change the gears")
 
 
 def parse_model(text: str, path: str = "<string>") -> Model:

@@ -28,6 +28,8 @@ import os
 import numpy as np
 
 from . import comparison as cmp
+from . import sweeps
+from . import comparison_plots as cplots
 from . import scenarios
 from .absorbers import DEN_HARTOG, tmd_for_model
 from .components import GearMesh, MagneticSpring
@@ -194,9 +196,9 @@ def section_runup_comparison(ctx):
     analyses = cmp.compare_systems(model, systems, sweep=False, runup=runup, controlled=True,
                                    workers=_workers(ctx), progress=ctx.progress).runups
     ctx.results["comparison_runups"] = analyses
-    drawn = cmp.plot_waterfalls(analyses, ctx.out, "fig9_waterfall_", FIGURE_TITLES)
-    cmp.plot_slices(analyses, ctx.path("fig9_order_slices"))
-    vmin, vmax = cmp.colour_range(analyses)
+    drawn = cplots.plot_waterfalls(analyses, ctx.out, "fig9_waterfall_", FIGURE_TITLES)
+    cplots.plot_slices(analyses, ctx.path("fig9_order_slices"))
+    vmin, vmax = cplots.colour_range(analyses)
     write_json(ctx.path("runups.json"), {"colour_range_N": [vmin, vmax],
                                          "systems": {n: a.to_json() for n, a in analyses.items()}})
     first = analyses["original"]
@@ -245,8 +247,8 @@ def section_sweep_comparison(ctx):
                                 progress=ctx.progress).sweep
     ctx.results["comparison_sweep"] = sweep
     write_json(ctx.path("sweep.json"), {"model": model.name, **sweep.to_json()})
-    cmp.plot_p2p(sweep, ctx.path("fig_p2p_vs_speed"))
-    cmp.plot_speed_torque_map(sweep, ctx.path("fig_speed_torque_map"))
+    cplots.plot_p2p(sweep, ctx.path("fig_p2p_vs_speed"))
+    cplots.plot_speed_torque_map(sweep, ctx.path("fig_speed_torque_map"))
     names = list(systems)
     torque = sweep.torque_Nm[sweep.nominal_torque_index]
     original = sweep.metric("original", "contact_force_p2p_N")
@@ -266,7 +268,7 @@ def section_sweep_comparison(ctx):
             row.append(_fmt(value / 1e3) + change)
         rows.append(row)
     ctx.report.table(["speed [rpm]", *names], rows)
-    first = cmp.absorber_verdict(sweep, "tmd")["order"]
+    first = sweeps.absorber_verdict(sweep, "tmd")["order"]
     rows = [[f"{rpm:.0f}", *[_fmt(sweep.metric(n, f"order_{first}")[j] / 1e3) for n in names]]
             for j, rpm in enumerate(sweep.speed_rpm)]
     ctx.report.paragraph(f"Order {first} amplitude of the contact force [kN] at {torque:.0f} Nm:")
@@ -283,7 +285,7 @@ def section_sweep_comparison(ctx):
 
 
 def _pbmva_statements(ctx, sweep):
-    verdict = cmp.absorber_verdict(sweep, "pbmva")
+    verdict = sweeps.absorber_verdict(sweep, "pbmva")
     reduction = np.asarray(verdict["p2p_reduction_percent"])
     torque = sweep.torque_Nm[sweep.nominal_torque_index]
     if not verdict["worse_p2p_speeds_rpm"]:
@@ -323,7 +325,7 @@ def _modes_sentence(name, plant, original) -> str:
 
 
 def _tmd_statements(ctx, sweep, model, systems):
-    verdicts = {name: cmp.absorber_verdict(sweep, name) for name in ("tmd", "tmd_paper")}
+    verdicts = {name: sweeps.absorber_verdict(sweep, name) for name in ("tmd", "tmd_paper")}
     rows = []
     for name, v in verdicts.items():
         rows.append([name, f"{v['order_reduction_at_nominal_percent']:.1f}", _speeds(v["worse_order_speeds_rpm"]),
@@ -381,7 +383,7 @@ def section_active_low_speed(ctx):
     systems = _systems(ctx)
     plan = _plan(ctx)
     chosen = {n: systems[n] for n in ("original", "pbmva", "pbmva_active")}
-    low = cmp.sweep_systems(model, chosen, plan["low_speed_fractions"], (1.0,), workers=_workers(ctx),
+    low = sweeps.sweep_systems(model, chosen, plan["low_speed_fractions"], (1.0,), workers=_workers(ctx),
                             progress=ctx.progress)
     active = systems["pbmva_active"]["active"]
     crossover = active.crossover_speed / RPM
@@ -404,7 +406,7 @@ def section_active_low_speed(ctx):
     text = (f"The active variant lowers the mesh-order ripple against the plain PBMVA at "
             f"{'every speed tried' if ripple_lower.all() else _speeds(low.speed_rpm[ripple_lower]) + ' rpm'} below "
             f"the crossover ({_speeds(low.speed_rpm)} rpm), by "
-            f"{_span(cmp.reduction_percent(ripple['pbmva_active'], ripple['pbmva']))} %. Its contact-force p2p "
+            f"{_span(sweeps.reduction_percent(ripple['pbmva_active'], ripple['pbmva']))} %. Its contact-force p2p "
             f"changes by {_span(100 * (p2p['pbmva_active'] / p2p['pbmva'] - 1), signed=True)} % against the plain "
             f"PBMVA's (lower at {_speeds(low.speed_rpm[p2p_lower])} rpm) and is lower than the original's at "
             f"{_speeds(below_original)} rpm.")

@@ -295,9 +295,9 @@ def simulate_nominal(
     ``rtol``, ``method``, ``c_mesh``, ``F0``, ``T0``, ``delta0``.
     """
     _check_eps(eps)
-    J_a = float(J_a); J_b = float(J_b); rb_a = float(rb_a); rb_b = float(rb_b)
-    eps = float(eps); k_ave = float(k_ave); c = float(c_mesh)
-    w_ref = float(omega_ref); T_load = float(load_torque); kp = float(kp); ki = float(ki)
+    J_a, J_b, rb_a, rb_b = float(J_a), float(J_b), float(rb_a), float(rb_b)
+    eps, k_ave, c = float(eps), float(k_ave), float(c_mesh)
+    w_ref, T_load, kp, ki = float(omega_ref), float(load_torque), float(kp), float(ki)
     bl = float(backlash)
 
     F0 = T_load / rb_b
@@ -434,10 +434,10 @@ def simulate_runup(
     theta_b, omega_a, omega_b, delta, delta_dot, force, stiffness, nfev, solve_time_s``.
     """
     _check_eps(eps)
-    J_b = float(J_b); rb_a = float(rb_a); rb_b = float(rb_b)
-    eps = float(eps); k_ave = float(k_ave); c = float(c_mesh)
-    w_end = float(omega_end); t_ramp = float(t_ramp); T_load = float(load_torque)
-    t_end = float(t_end); bl = float(backlash)
+    J_b, rb_a, rb_b = float(J_b), float(rb_a), float(rb_b)
+    eps, k_ave, c = float(eps), float(k_ave), float(c_mesh)
+    w_end, t_ramp, T_load = float(omega_end), float(t_ramp), float(load_torque)
+    t_end, bl = float(t_end), float(backlash)
     if t_ramp <= 0.0:
         raise ValueError("t_ramp must be > 0")
     alpha = w_end / t_ramp
@@ -553,7 +553,8 @@ def _accuracy_study(repeats: int = 3) -> str:  # pragma: no cover - documentatio
 
     ref, ref_mean = p2p(method="DOP853", rtol=1e-11)
     lines = [f"reference p2p {ref:.1f} N, mean {ref_mean:.1f} N (T_load/rb_b = {p['load_torque'] / p['rb_b']:.1f} N)",
-             "method  rtol   p2p [N]   err vs ref  change vs next-looser   nfev   solve_time_s (t_eval=None, best of %d)" % repeats]
+             "method  rtol   p2p [N]   err vs ref  change vs next-looser   nfev   "
+             "solve_time_s (t_eval=None, best of %d)" % repeats]
     cases = [("RK45", [1e-4, 5e-5, 1e-5, 1e-6, 1e-7]), ("DOP853", [1e-3, 1e-4, 1e-5, 1e-6]),
              ("LSODA", [1e-3, 3e-4, 1e-4, 1e-5, 1e-6]), ("RK23", [1e-4, 1e-5]), ("Radau", [1e-4])]
     for meth, rtols in cases:
@@ -563,7 +564,8 @@ def _accuracy_study(repeats: int = 3) -> str:  # pragma: no cover - documentatio
             runs = [simulate_nominal(**p, t_end=t_end, method=meth, rtol=rt) for _ in range(repeats)]
             tmin = min(r["solve_time_s"] for r in runs)
             ch = "" if prev is None else f"{100 * (v / prev - 1):+.2f} %"
-            lines.append(f"{meth:7s} {rt:.0e}  {v:8.1f}  {100 * (v / ref - 1):+7.3f} %  {ch:>10s}  {runs[0]['nfev']:7d}  {tmin:.3f}")
+            lines.append(f"{meth:7s} {rt:.0e}  {v:8.1f}  {100 * (v / ref - 1):+7.3f} %  {ch:>10s}  "
+                         f"{runs[0]['nfev']:7d}  {tmin:.3f}")
             prev = v
     for dt in (1e-7, 5e-7, 1e-6, 1e-5):
         F = simulate_nominal(**p, t_end=t_end, t_eval=np.arange(t0, t1, dt), method="DOP853", rtol=1e-11)["force"]

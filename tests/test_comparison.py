@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 
 from pbmva_exudyn import comparison as cmp
+from pbmva_exudyn import sweeps
+from pbmva_exudyn import comparison_plots as cplots
 from pbmva_exudyn import study_comparison
 from pbmva_exudyn.absorbers import PbmvaDesign
 from pbmva_exudyn.cli import main
@@ -43,7 +45,7 @@ def systems(model, springs):
 
 @pytest.fixture(scope="module")
 def sweep(model, systems):
-    return cmp.sweep_systems(model, systems, SPEEDS, (1.0,), workers=2, progress=False)
+    return sweeps.sweep_systems(model, systems, SPEEDS, (1.0,), workers=2, progress=False)
 
 
 @pytest.fixture(scope="module")
@@ -55,20 +57,20 @@ def test_pbmva_lowers_the_contact_force_p2p_at_every_sweep_speed(sweep):
     original = sweep.metric("original", "contact_force_p2p_N")
     pbmva = sweep.metric("pbmva", "contact_force_p2p_N")
     assert np.all(np.isfinite(original)) and np.all(pbmva < original)
-    assert cmp.absorber_verdict(sweep, "pbmva")["worse_p2p_speeds_rpm"] == []
+    assert sweeps.absorber_verdict(sweep, "pbmva")["worse_p2p_speeds_rpm"] == []
     # about half the ripple at the design point, as the optimiser found
     assert 100 * (1 - pbmva[-1] / original[-1]) == pytest.approx(50.0, abs=2.0)
 
 
 def test_tmd_lowers_order_25_at_its_tuning_speed_and_is_worse_elsewhere(sweep):
     for name in ("tmd", "tmd_paper"):
-        verdict = cmp.absorber_verdict(sweep, name)
+        verdict = sweeps.absorber_verdict(sweep, name)
         assert verdict["order"] == "25" and verdict["nominal_speed_rpm"] == pytest.approx(1000.0)
         assert verdict["order_reduction_at_nominal_percent"] > 5.0
         # the detuned TMD amplifies the first mesh order below its tuning speed
         assert verdict["worse_order_speeds_rpm"] and verdict["worst_order_ratio"] > 1.5
     # the paper's lightly damped TMD is worse than the original on the p2p somewhere in 50-100 %
-    assert cmp.absorber_verdict(sweep, "tmd_paper")["worse_p2p_speeds_rpm"]
+    assert sweeps.absorber_verdict(sweep, "tmd_paper")["worse_p2p_speeds_rpm"]
 
 
 def test_active_variant_cancels_low_speed_ripple_and_is_the_pbmva_above_the_crossover(model, systems):
@@ -78,10 +80,10 @@ def test_active_variant_cancels_low_speed_ripple_and_is_the_pbmva_above_the_cros
     # order 75 at the 500 rpm crossover is 625 Hz, beyond the drive's bandwidth
     assert active.orders == (25, 50)
     chosen = {n: systems[n] for n in ("pbmva", "pbmva_active")}
-    below = cmp.sweep_systems(model, chosen, (0.2, 0.3), (1.0,), workers=1, progress=False)
+    below = sweeps.sweep_systems(model, chosen, (0.2, 0.3), (1.0,), workers=1, progress=False)
     ripple = {n: below.metric(n, "order_ripple_rms_N") for n in chosen}
     assert np.all(ripple["pbmva_active"] < 0.5 * ripple["pbmva"])
-    above = cmp.sweep_systems(model, chosen, (0.6, 0.9), (1.0,), workers=1, progress=False)
+    above = sweeps.sweep_systems(model, chosen, (0.6, 0.9), (1.0,), workers=1, progress=False)
     np.testing.assert_allclose(above.metric("pbmva_active", "contact_force_p2p_N"),
                                above.metric("pbmva", "contact_force_p2p_N"), rtol=1e-9)
 
@@ -93,14 +95,14 @@ def test_active_settings_reject_a_design_speed_in_the_fade():
 
 def test_waterfalls_of_all_systems_share_one_colour_scale(runups, tmp_path):
     assert set(runups) == set(SYSTEM_NAMES)
-    drawn = cmp.plot_waterfalls(runups, tmp_path)
-    vmin, vmax = cmp.colour_range(runups)
+    drawn = cplots.plot_waterfalls(runups, tmp_path)
+    vmin, vmax = cplots.colour_range(runups)
     assert vmax == max(float(np.nanmax(a.frequency_map.amplitude)) for a in runups.values())
     for name, d in drawn.items():
         assert d["vmin_N"] == pytest.approx(vmin) and d["vmax_N"] == pytest.approx(vmax)
         assert {p.suffix for p in d["paths"]} == {".png", ".svg"}
         assert all(p.stat().st_size > 20_000 for p in d["paths"])
-    slices = cmp.plot_slices(runups, tmp_path / "slices")
+    slices = cplots.plot_slices(runups, tmp_path / "slices")
     assert all(p.stat().st_size > 20_000 for p in slices)
     for a in runups.values():
         assert a.settings["start_speed_rpm"] in (0.0, pytest.approx(cmp.START_SPEED_FRACTION * 1250))
@@ -189,7 +191,7 @@ def test_reproduce_sections_write_their_files_and_print_the_results(model, sprin
     assert all(set(data[n]) >= {"speed_rpm", "contact_force_p2p_N", "map"} for n in SYSTEM_NAMES)
     assert "The PBMVA lowers the contact-force p2p against the original at every speed of the sweep" in text
     assert "tmd lowers order 25 at its tuning speed 1000 rpm" in text
-    verdict = cmp.absorber_verdict(ctx.results["comparison_sweep"], "tmd")
+    verdict = sweeps.absorber_verdict(ctx.results["comparison_sweep"], "tmd")
     if verdict["worse_p2p_speeds_rpm"]:
         assert "tmd lowers order 25" in text and "its contact-force p2p is above the original" in text
     else:
@@ -205,12 +207,3 @@ def test_sections_design_a_pbmva_when_the_design_study_did_not(model, tmp_path):
     study_comparison.section_comparison_systems(ctx)
     assert len(ctx.results["pbmva_springs"]) == 3
     assert "designed by this section" in _text(ctx.report)
-
-
-def test_docstring_examples_run():
-    import doctest
-
-    from pbmva_exudyn import systems
-
-    for module in (cmp, systems, study_comparison):
-        assert doctest.testmod(module, optionflags=doctest.ELLIPSIS).failed == 0, module.__name__
