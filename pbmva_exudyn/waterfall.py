@@ -149,8 +149,10 @@ class FrequencyMap:
         speeds = np.array([self.speed_rpm.min(), self.speed_rpm.max()])
         for order in order_lines:
             ax.plot(speeds, order * speeds / 60.0, "--", color="white", linewidth=0.8)
-            ax.annotate(f"{order:g}", (speeds[1], order * speeds[1] / 60.0),
-                        color="white", fontsize="small", annotation_clip=True)
+            # labelled just inside the right edge, where the line ends
+            ax.annotate(f"order {order:g}", (speeds[1], order * speeds[1] / 60.0), xytext=(-4, 3),
+                        textcoords="offset points", ha="right", va="bottom", color="white", fontsize="small",
+                        annotation_clip=True)
         ax.set_ylim(self.frequency[0], self.frequency[-1])
         return mesh
 
