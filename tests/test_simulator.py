@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pbmva_exudyn import components as c
 from pbmva_exudyn.builder import InitialState, SolverError, build
@@ -217,3 +219,24 @@ def test_cli_simulate_writes_json_npz_and_plot(tmp_path, capsys):
     assert exit_.value.code == 2
     assert main(["simulate", "wind_turbine", "--end-time", "0.01"]) == 2
     assert "shorter than the settling time" in capsys.readouterr().err
+
+
+@settings(max_examples=8, deadline=None)
+@given(teeth=st.tuples(st.integers(18, 40), st.integers(40, 130)), module=st.sampled_from([0.004, 0.006, 0.008]),
+       inertias=st.tuples(st.floats(0.5, 5.0), st.floats(20.0, 200.0)), rpm=st.floats(400.0, 1500.0),
+       torque=st.floats(2e3, 20e3), zeta=st.floats(0.1, 0.8))
+def test_random_pairs_balance_torque_and_power(teeth, module, inertias, rpm, torque, zeta):
+    """Any valid pair: mean contact force from torque balance, and the power balance closes
+    to the integrator's energy error (1e-5 of the power through the mesh) plus 2 % of the
+    dissipation."""
+    def gear(name, shaft, z):
+        return c.Gear(name, shaft, GearGeometry(teeth=z, module=module, face_width=0.02))
+    plant = c.Drivetrain("random", (gear("g1", "a", teeth[0]), gear("g2", "b", teeth[1]),
+                                    c.Inertia("ja", "a", inertias[0]), c.Inertia("jb", "b", inertias[1]),
+                                    c.GearMesh("m", "g1", "g2", zeta)))
+    r = nominal(plant, OperatingPoint("a", rpm * RPM, "b", torque), CTRL)
+    m = r.metrics()
+    assert m["contact_force_mean_N"] == pytest.approx(torque / r.mesh.driven_radius, rel=0.005)
+    p = r.power_balance()
+    residual = p["drive_in_W"] + p["parametric_W"] - p["load_out_W"] - p["dissipated_W"] - p["stored_W"]
+    assert abs(residual) < 0.02 * p["dissipated_W"] + 1e-5 * p["load_out_W"]
