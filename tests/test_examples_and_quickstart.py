@@ -64,3 +64,17 @@ def test_quick_start_in_a_fresh_virtual_environment(tmp_path):
     for link in links:
         assert (out / link).stat().st_size > 0, link
     assert "<img" in (out / "report.html").read_text()
+
+
+def test_readme_python_example_runs(tmp_path, monkeypatch):
+    """The README's Python API example, run as written: it prints the p2p and writes a plot."""
+    text = (ROOT / "README.md").read_text()
+    code = re.search(r"## Python API\s+```python\n(.*?)```", text, re.S).group(1)
+    monkeypatch.chdir(tmp_path)
+    namespace = {}
+    exec(compile(code, "README.md", "exec"), namespace)
+    p2p = namespace["result"].metrics()["contact_force_p2p_N"]
+    # the example's order-25 spring is the Table 3 design (about 44 % off the 26.7 kN original;
+    # without its rotor inertia here)
+    assert 0.5 * 26.7e3 < p2p < 0.6 * 26.7e3
+    assert (tmp_path / "contact_force.png").stat().st_size > 10_000
