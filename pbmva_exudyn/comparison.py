@@ -341,7 +341,7 @@ def runup_study(model, plant, to_rpm=None, ramp_time=None, waterfall=None, json_
             ("teeth apart [% of run-up]", f"{100 * m['contact_loss_fraction']:.2f}")]
     rows += [(f"order {o} peak [kN] at [rpm]", f"{a / 1e3:.2f} at {m['order_peak_speeds_rpm'][o]:.0f}")
              for o, a in m["order_peaks_N"].items()]
-    rows += [("order analysis from [rpm]", f"{s['analysis_start_speed_rpm']:.0f}"),
+    rows += [("order analysis from [rpm]", str(round(s['analysis_start_speed_rpm']))),
              ("steps, step [s], solve time [s]", f"{s['steps']}, {s['step_s']:.3g}, {s['solve_time_s']:.2f}")]
     print_rows(rows)
     if note:
