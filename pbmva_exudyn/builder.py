@@ -74,7 +74,6 @@ class _Kit:
     """Operations the user functions need, as numpy (Python path) or exudyn symbolic."""
 
     def __init__(self, symbolic: bool):
-        self.symbolic = symbolic
         if symbolic:
             import exudyn
 
@@ -112,11 +111,7 @@ def _piecewise(kit, t, times, values, integral=False):
 def _mesh_force(kit, p: MeshParameters):
     """Mesh user function ``(mbs, t, itemNumber, q, q_t) -> [torque_a, torque_b]``."""
     def mesh_force(mbs, t, itemNumber, q, q_t):
-        delta = p.deflection(q[0], q[1])
-        rate = p.driver_radius * q_t[0] - p.driven_radius * q_t[1]
-        force = kit.max(kit.real(0.0), p.stiffness(q[0], kit.mesh_ops) * delta + p.damping * rate)
-        if p.backlash:
-            force = kit.where(delta > 0.0, force, kit.real(0.0))
+        force = p.contact_force(q[0], q[1], q_t[0], q_t[1], kit)
         return kit.scaled(force, (-p.driver_radius, p.driven_radius))
     return mesh_force
 

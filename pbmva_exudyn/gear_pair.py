@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -101,12 +102,18 @@ class MeshParameters:
         delta = self.driver_radius * theta_a - self.driven_radius * theta_b
         return delta - self.backlash if self.backlash else delta
 
-    def contact_force(self, theta_a, theta_b, omega_a, omega_b):
-        """``F = max(0, K_m delta + c d(delta)/dt)`` [N]; zero while the gap is open."""
+    def contact_force(self, theta_a, theta_b, omega_a, omega_b, kit=None):
+        """``F = max(0, K_m delta + c d(delta)/dt)`` [N]; zero while the gap is open.
+
+        ``kit`` gives the operations (``max``, ``where``, ``real``, ``mesh_ops``): numpy by
+        default; the builder passes exudyn symbolic ones, so this is the one definition of
+        the force that both the simulation and the results use.
+        """
+        kit = kit or NUMPY_KIT
         delta = self.deflection(theta_a, theta_b)
         rate = self.driver_radius * omega_a - self.driven_radius * omega_b
-        force = self.stiffness(theta_a) * delta + self.damping * rate
-        return np.where(delta > 0.0, np.maximum(force, 0.0), 0.0) if self.backlash else np.maximum(force, 0.0)
+        force = kit.max(kit.real(0.0), self.stiffness(theta_a, kit.mesh_ops) * delta + self.damping * rate)
+        return kit.where(delta > 0.0, force, kit.real(0.0)) if self.backlash else force
 
     def switch_forces(self, theta_a, theta_b, omega_a, omega_b) -> np.ndarray:
         """Contact force on both sides of every stiffness jump between the samples [N].
@@ -132,6 +139,10 @@ class MeshParameters:
                 w = (cycle[i + 1] + at - position[i]) / (position[i + 1] - position[i])
                 forces.append(self.contact_force(*(x[i] + w * (x[i + 1] - x[i]) for x in states)))
         return np.concatenate(forces)
+
+
+NUMPY_KIT = SimpleNamespace(max=np.maximum, where=np.where, real=float, mesh_ops=mesh_stiffness.NUMPY_OPS)
+"""The numpy operations of :meth:`MeshParameters.contact_force`."""
 
 
 def resolve_mesh(drivetrain: Drivetrain, mesh: GearMesh, include_absorbers: bool = True) -> MeshParameters:
