@@ -34,7 +34,7 @@ from .mesh_stiffness import Ops, symbolic_ops
 
 FORMULATIONS = ("symbolic", "python", "linear")
 METHODS = ("generalized_alpha", "explicit_midpoint", "rk4")
-"""Time integrators of :meth:`BuiltSystem.solve` (``SolverSettings.method`` adds ``"auto"``)."""
+"""Time integrators of :meth:`BuiltSystem.solve` and ``SolverSettings.method``."""
 
 
 class SolverError(RuntimeError):

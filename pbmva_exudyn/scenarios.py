@@ -141,9 +141,7 @@ def _solve(dt, drive_shaft, speed, max_speed, end_time, solver, scenario, window
         step = breakpoint / math.ceil(breakpoint / step)
     system = build(dt, static_state(dt, drive_shaft, speed, drive_angle=drive_angle), solver.formulation)
     method = solver.method
-    if method == "auto":
-        method = "generalized_alpha" if dt.of_type(c.SpeedSource) else "explicit_midpoint"
-    elif method != "generalized_alpha" and dt.of_type(c.SpeedSource):
+    if method != "generalized_alpha" and dt.of_type(c.SpeedSource):
         raise ScenarioError(f"method {method!r} cannot drive a speed source in exudyn (the prescribed angle is "
                             "dropped): use generalized_alpha or a speed-controlled run-up")
     raw = system.solve(end_time, step, solver.spectral_radius, solver.output_every, method)

@@ -112,15 +112,15 @@ class SolverSettings:
     spectral_radius : float
         Generalized-alpha numerical damping at infinite frequency [-].
     method : str
-        ``"auto"`` (default), ``"generalized_alpha"`` (implicit), ``"explicit_midpoint"`` or
-        ``"rk4"``. Auto takes the explicit midpoint rule, which needs no Newton iteration at
-        the stiffness jumps and at the default step matches generalized-alpha's accuracy at
-        0.6 of its time; a drivetrain with a speed source gets generalized-alpha, because
-        exudyn's explicit solvers drop the source's prescribed-angle function (the shaft
-        would stand still). DESIGN-NOTES warns that an explicit RK44 once gave a wrong mean
-        contact force (40 instead of 33 kN); sampled at every step (not exudyn's default 10 ms
-        sensor period, which aliases the 417 Hz ripple) the explicit midpoint rule gives
-        33247.6 N against 33255.6 N from torque balance, and the tests check it.
+        ``"generalized_alpha"`` (implicit, default), ``"explicit_midpoint"`` or ``"rk4"``.
+        Generalized-alpha conserves momentum step by step, so the mean contact force over
+        the samples equals the torque balance at any step (within 5e-5 on random pairs). The
+        explicit midpoint rule is 1.6x faster at the wind turbine's step and as accurate on
+        the p2p there, but its sample mean drifts with the step: 0.62 % off the torque
+        balance at 4.9e-5 s on a soft pair, the step the rule gives for a 73 Hz mesh mode
+        (DESIGN-NOTES warns about explicit solvers for the same reason). exudyn's explicit
+        solvers also drop a speed source's prescribed-angle function (the shaft would stand
+        still), so they are refused for speed sources.
     formulation : str
         ``"symbolic"`` (compiled user functions, default), ``"python"`` (plain Python user
         functions, a cross-check) or ``"linear"`` (constant stiffness mesh as a linear
@@ -134,7 +134,7 @@ class SolverSettings:
     mesh_harmonics: int = 3
     steps_per_mode_period: int = 280
     spectral_radius: float = 0.9
-    method: str = "auto"
+    method: str = "generalized_alpha"
     formulation: str = "symbolic"
     output_every: int = 1
 

@@ -72,11 +72,11 @@ def _reference_nominal(r, times):
 
 
 @functools.lru_cache(maxsize=None)
-def _nominal_case(step_multiple=1, absorber=None, op=OP, method="auto"):
+def _nominal_case(step_multiple=1, absorber=None, op=OP, method="generalized_alpha"):
     """``(exudyn window force, reference force at the same mesh phases, exudyn run)``.
 
     ``step_multiple`` times the default step; ``absorber`` None, ``"pbmva"`` or ``"tmd"``;
-    ``method`` the integrator (auto: the explicit midpoint rule for the nominal point).
+    ``method`` the integrator (generalized-alpha, the default, or an explicit one).
     """
     plant = PLANT.replace(add={None: (), "pbmva": PBMVA, "tmd": (TMD,)}[absorber])
     step = None
@@ -200,8 +200,8 @@ def test_p2p_with_the_switch_instants_approaches_the_continuous_peak():
 
 @pytest.mark.parametrize("absorber", [None, "pbmva", "tmd"])
 def test_default_integrator_reaches_one_percent_of_the_continuous_p2p(absorber):
-    """The default (explicit midpoint, 280 steps a mesh-mode period) against the continuous
-    peak-to-peak: within 1 %, and generalized-alpha at the same step within 1 % too."""
-    for method in ("auto", "generalized_alpha"):
+    """The default (generalized-alpha, 280 steps a mesh-mode period) against the continuous
+    peak-to-peak: within 1 %, and the explicit midpoint rule at the same step within 1 % too."""
+    for method in ("generalized_alpha", "explicit_midpoint"):
         r = _nominal_case(absorber=absorber, method=method)[2]
         assert r.metrics()["contact_force_p2p_N"] == pytest.approx(_continuous_p2p(r), rel=0.01)
