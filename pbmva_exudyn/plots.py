@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .results import write_atomic
+from .settings import RPM
 
 COLOURS = {"original": "k", "pbmva": "tab:blue", "pbmva_active": "tab:green", "tmd": "tab:red",
            "tmd_paper": "tab:orange"}
@@ -82,7 +83,7 @@ def plot_time_series(result, path=None, ax=None, signal="contact_force", label=N
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
     if result.scenario == "runup":
-        speed = result.speeds[result.drive_shaft] * 60 / (2 * math.pi)
+        speed = result.speeds[result.drive_shaft] / RPM
         twin = ax.twinx()
         twin.plot(result.time, speed, color="tab:gray", lw=1.0)
         twin.set_ylabel(f"Speed of {result.drive_shaft} shaft [rpm]", color="tab:gray")

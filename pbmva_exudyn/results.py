@@ -292,8 +292,3 @@ class Result:
         from .plots import plot_time_series
 
         return plot_time_series(self, path=path, ax=ax, signal=signal, label=label)
-
-
-def speed_rpm(omega):
-    """rad/s -> rpm."""
-    return np.asarray(omega) * 60.0 / (2.0 * math.pi)

@@ -24,7 +24,7 @@ from .builder import build
 from .gear_pair import resolve_meshes
 from .modal import linear_modes
 from .results import Result
-from .settings import ControllerSettings, OperatingPoint, RunupSettings, SolverSettings
+from .settings import RPM, ControllerSettings, OperatingPoint, RunupSettings, SolverSettings
 from .statics import static_state
 
 SETTLING_DECAY = math.log(1e3)
@@ -207,8 +207,8 @@ def runup(plant: c.Drivetrain, op: OperatingPoint, runup: RunupSettings = RunupS
     """
     dt, gains = runup_drivetrain(plant, op, runup, controller)
     end_time = runup.ramp_time + runup.hold_time
-    extra = dict(gains, end_speed_rpm=runup.end_speed * 60 / (2 * math.pi), ramp_time_s=runup.ramp_time,
-                 start_speed_rpm=runup.start_speed * 60 / (2 * math.pi), load_torque_Nm=op.load_torque)
+    extra = dict(gains, end_speed_rpm=runup.end_speed / RPM, ramp_time_s=runup.ramp_time,
+                 start_speed_rpm=runup.start_speed / RPM, load_torque_Nm=op.load_torque)
     return _solve(dt, op.drive_shaft, runup.start_speed, runup.end_speed, end_time, solver, "runup",
                   (0.0, end_time), extra, drive_angle=_mid_zone_angle(dt, op.drive_shaft), breakpoint=runup.ramp_time)
 

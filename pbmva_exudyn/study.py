@@ -10,7 +10,6 @@ Example
 
 from __future__ import annotations
 
-import math
 import platform
 import sys
 import time
@@ -85,7 +84,7 @@ def section_fig5_runup(ctx: StudyContext):
     """Fig. 5: contact force of the wind-turbine pair, speed source ramp 0-1250 rpm."""
     from . import scenarios
     from .modal import linear_modes
-    from .settings import RunupSettings
+    from .settings import RPM, RunupSettings
 
     model = ctx.models["wind_turbine"]
     runup = model.runup if not ctx.quick else RunupSettings(model.runup.end_speed, ramp_time=1.5)
@@ -94,11 +93,11 @@ def section_fig5_runup(ctx: StudyContext):
     result.save_json(ctx.path("fig5_runup.json"))
     result.plot(path=ctx.path("fig5_runup_contact_force.png"))
     force = result.contact_force[result.mesh.name]
-    speed = result.speeds[result.drive_shaft] * 60 / (2 * math.pi)
+    speed = result.speeds[result.drive_shaft] / RPM
     worst = speed[force.argmax()]
     ctx.report.heading("Run-up with an ideal speed source (paper Figs. 4, 5)")
     ctx.report.figure(ctx.path("fig5_runup_contact_force.png"),
-                      f"Fig. 5: contact force, speed source 0-{runup.end_speed * 60 / (2 * math.pi):.0f} rpm "
+                      f"Fig. 5: contact force, speed source 0-{runup.end_speed / RPM:.0f} rpm "
                       f"in {runup.ramp_time:g} s, load {model.operating_point.load_torque:g} Nm")
     ctx.report.table(["quantity", "ours"], [
         ["highest contact force [kN]", _fmt(force.max() / 1e3)],
