@@ -1,0 +1,161 @@
+"""Build the HTML API reference of ``pbmva_exudyn`` with pdoc.
+
+``python3 docs/build.py [OUT]`` renders the numpydoc docstrings of every module of the
+package, with the conventions of ``docs/index.md`` on the package page, into OUT (default
+``docs/_build/html``). It prints each problem on one line and exits with status 1 if there
+is any: a warning of pdoc (a module, name or type annotation it cannot import or resolve),
+a docstring it cannot convert, or a Sphinx role such as ``:class:`Name``` in a docstring or
+in ``docs/index.md`` that names nothing.
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+import shutil
+import sys
+import warnings
+from pathlib import Path
+
+import pdoc
+import pdoc.doc
+import pdoc.extract
+import pdoc.render
+from pdoc.render_helpers import qualname_candidates
+
+PACKAGE = "pbmva_exudyn"
+DOCS = Path(__file__).resolve().parent
+DEFAULT_OUT = DOCS / "_build" / "html"
+INTRO = DOCS / "index.md"
+
+# pdoc shows a role as code and links it only if the name resolves; it says nothing about
+# a name that does not, so the build looks each one up itself.
+_ROLE = re.compile(r"(?::py)?:(?:mod|func|data|const|class|meth|attr|exc|obj):`~?([^`]+)`")
+
+
+def build(out: Path = DEFAULT_OUT) -> list[str]:
+    """Render the API reference into ``out``.
+
+    Parameters
+    ----------
+    out : Path
+        Output folder; it receives ``index.html``, ``pbmva_exudyn.html`` and one page per
+        module under ``pbmva_exudyn/``. The default folder is cleared first so that pages
+        of moved or removed modules do not linger; any other folder is written over.
+
+    Returns
+    -------
+    list of str
+        The problems found, one line each; empty when the reference is clean.
+    """
+    out = Path(out)
+    if out.resolve() == DEFAULT_OUT:
+        shutil.rmtree(out, ignore_errors=True)
+    intro = INTRO.read_text(encoding="utf-8")
+    pdoc.render.configure(docformat="numpy", template_directory=DOCS / "templates")
+    pdoc.render.env.globals.update(intro=intro, intro_module=PACKAGE)
+    error = None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            pdoc.pdoc(PACKAGE, output_directory=out)
+        except RuntimeError as raised:  # pdoc cannot import the package or convert a docstring
+            error = raised
+        else:
+            modules = {name: pdoc.doc.Module.from_name(name) for name in pdoc.extract.walk_specs([PACKAGE])}
+    # Deprecation warnings concern the APIs of the libraries imported, not the reference.
+    problems = [_one_line(str(w.message)) for w in caught if not issubclass(w.category, DeprecationWarning)]
+    if error is not None:
+        return [*problems, f"{_one_line(str(error))}: {error.__cause__!r}"]
+    documented = {module.modulename: list(_members(module)) for module in modules.values()}
+    qualnames = {doc.qualname for docs in documented.values() for doc in docs}
+    for name, module in modules.items():
+        for doc in (module, *documented[name]):
+            problems += _unresolved(doc.docstring, module, doc.qualname, qualnames, f"{doc.fullname}:")
+    problems += _unresolved(intro, modules[PACKAGE], "", qualnames, f"{INTRO.name}:")
+    return problems
+
+
+def _one_line(message: str) -> str:
+    """pdoc's message on one line: its first line, with the file of a quoted docstring and
+    the last line of a traceback."""
+    lines = [line.strip() for line in message.splitlines() if line.strip()]
+    where = [line for line in lines if line.startswith("source_file=")]
+    last = [lines[-1]] if "Traceback (most recent call last):" in lines else []
+    return " ".join([lines[0], *where, *last])
+
+
+def _members(namespace: pdoc.doc.Namespace):
+    """Documentation objects defined in ``namespace``, classes' members included."""
+    for member in namespace.own_members:
+        yield member
+        if isinstance(member, pdoc.doc.Class):
+            yield from _members(member)
+
+
+def _unresolved(text: str, module: pdoc.doc.Module, qualname: str, qualnames: set[str], where: str) -> list[str]:
+    """One line for each role in ``text`` that names nothing, see :func:`_resolves`."""
+    return [f"{where} unresolved reference {match.group(0)}" for match in _ROLE.finditer(text)
+            if not _resolves(match.group(1).removesuffix("()"), module, qualname, qualnames)]
+
+
+def _resolves(name: str, module: pdoc.doc.Module, qualname: str, qualnames: set[str]) -> bool:
+    """Whether ``name``, written in the scope ``qualname`` of ``module``, names something.
+
+    It does if it is in that scope (pdoc links it), a dotted path importable from the top
+    or from one of the module's enclosing packages (``iso6336.IsoMeshStiffness`` beside
+    ``iso6336``), or the qualified name of an object documented in another module of the
+    package (``Evaluator.evaluate``); pdoc shows the last two as code without a link.
+    """
+    if any(module.get(candidate) for candidate in qualname_candidates(name, qualname)):
+        return True
+    if _has_path(module.obj, name.split(".")):  # a name imported into the module
+        return True
+    segments = module.modulename.split(".")
+    paths = (".".join([*segments[:depth], name]) for depth in range(len(segments), -1, -1))
+    return any(_importable(path) for path in paths) or name in qualnames
+
+
+def _importable(path: str) -> bool:
+    """Whether the longest importable module prefix of ``path`` has the rest as attributes."""
+    parts = path.split(".")
+    for split in range(len(parts), 0, -1):
+        try:
+            owner = importlib.import_module(".".join(parts[:split]))
+        except ImportError:
+            continue
+        return _has_path(owner, parts[split:])
+    return False
+
+
+def _has_path(obj, parts: list[str]) -> bool:
+    """Whether ``obj.a.b...`` exists for ``parts = ["a", "b", ...]``."""
+    for i, part in enumerate(parts):
+        if hasattr(obj, part):
+            obj = getattr(obj, part)
+        else:
+            # a dataclass field without a default is an annotation of its class, not an attribute
+            return i == len(parts) - 1 and any(part in getattr(k, "__annotations__", {})
+                                               for k in getattr(obj, "__mro__", ()))
+    return True
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: ``build.py [OUT]``; returns the exit status."""
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) > 1 or (args and args[0].startswith("-")):
+        print("usage: python3 docs/build.py [OUT]", file=sys.stderr)
+        return 2
+    out = Path(args[0]) if args else DEFAULT_OUT
+    problems = build(out)
+    for problem in problems:
+        print(problem, file=sys.stderr)
+    if problems:
+        print(f"docs: {len(problems)} problem(s); pages in {out}", file=sys.stderr)
+        return 1
+    print(f"docs: {out / 'index.html'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
