@@ -35,8 +35,8 @@ BACKENDS = ("scipy", "scipy-de", "nomad")
 """``scipy``: Nelder-Mead with restarts; ``scipy-de``: differential evolution; ``nomad``: NOMAD 4."""
 
 # Nelder-Mead starting simplex, in scaled units: an amplitude moves by half of its own
-# value (the p2p optimum lies at about twice the hot-start amplitude), at least
-# _MIN_STEP; a phase by 0.05 of pi (0.16 rad: the hot start is within about 0.1 rad).
+# value (the p2p optima lie at 0.9-2 times the hot-start amplitude), at least _MIN_STEP;
+# a phase by 0.05 of pi (0.16 rad: the best start is within about 0.1 rad).
 _AMPLITUDE_STEP = 0.5
 _MIN_STEP = 0.02
 _PHASE_STEP = 0.05

@@ -22,6 +22,7 @@ Example
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time as _time
 from dataclasses import dataclass, field
@@ -174,9 +175,12 @@ class BuiltSystem:
         Must carry its drives (speed sources/controllers) and loads.
     initial : InitialState
     formulation : {"symbolic", "python", "linear"}
+    transitions : dict, optional
+        Mesh name -> width of its stiffness ramps [mesh cycles] (default: the resolved mesh's).
     """
 
-    def __init__(self, drivetrain: c.Drivetrain, initial: InitialState, formulation: str = "symbolic"):
+    def __init__(self, drivetrain: c.Drivetrain, initial: InitialState, formulation: str = "symbolic",
+                 transitions=None):
         import exudyn
         from exudyn import itemInterface as ei
 
@@ -184,7 +188,9 @@ class BuiltSystem:
             raise ValueError(f"formulation must be one of {FORMULATIONS}, got {formulation!r}")
         self.exu, self.ei = exudyn, ei
         self.drivetrain, self.initial, self.formulation = drivetrain, initial, formulation
-        self.meshes = resolve_meshes(drivetrain)
+        transitions = transitions or {}
+        self.meshes = [dataclasses.replace(p, transition=transitions.get(p.name, p.transition))
+                       for p in resolve_meshes(drivetrain)]
         self.container = exudyn.SystemContainer()
         self.mbs = self.container.AddSystem()
         self._keep = []
@@ -375,6 +381,7 @@ def _failure_cause(solver) -> str:
     return solver.GetErrorString().strip() or "unknown"
 
 
-def build(drivetrain: c.Drivetrain, initial: InitialState, formulation: str = "symbolic") -> BuiltSystem:
+def build(drivetrain: c.Drivetrain, initial: InitialState, formulation: str = "symbolic",
+          transitions=None) -> BuiltSystem:
     """Make the exudyn system of a drivetrain; see :class:`BuiltSystem`."""
-    return BuiltSystem(drivetrain, initial, formulation)
+    return BuiltSystem(drivetrain, initial, formulation, transitions)

@@ -244,7 +244,7 @@ def compare_systems(model, systems: dict, *, runups: bool = True, sweep: bool = 
     >>> out = compare_systems(m, {"original": m.drivetrain}, runups=False, speed_fractions=(1.0,),
     ...                       torque_fractions=(1.0,), workers=1, progress=False)
     >>> round(float(out.sweep.metric("original", "order_25")[0]) / 1e3, 1)  # kN
-    5.9
+    16.4
     """
     workers = check_workers(workers)
     executor, own = make_executor(workers)

@@ -102,6 +102,12 @@ class GearMesh:
         Gear names; the driver's mesh phase ``z theta`` sets the stiffness.
     damping_ratio : float
         Mesh damping ratio zeta [-]; ``c = 2 zeta sqrt(K_ave m_eq)``.
+    damping_basis : {"gear_pair", "shafts"}
+        Which inertias form the ``m_eq`` of the damping. ``"gear_pair"`` (default, the
+        paper's reading): the two gear blanks alone, so ``zeta`` is the damping ratio of the
+        one-degree-of-freedom gear pair and ``c`` does not change when shaft, generator or
+        absorber inertias are added. ``"shafts"``: all inertia rigidly joined to each gear,
+        so ``zeta`` is the ratio of the mesh mode of the whole drivetrain.
     contact_ratio : float, optional
         Overrides the contact ratio from geometry [-].
     basic_rack_factor : float, optional
@@ -126,6 +132,16 @@ class GearMesh:
     blank_factor: float = 1.0
     backlash: float = 0.0
     constant_stiffness: bool = False
+    damping_basis: str = "gear_pair"
+
+    def __post_init__(self):
+        if self.damping_basis not in DAMPING_BASES:
+            raise ValueError(f"mesh {self.name!r}: damping_basis must be one of {DAMPING_BASES}, "
+                             f"got {self.damping_basis!r}")
+
+
+DAMPING_BASES = ("gear_pair", "shafts")
+"""Readings of the mesh damping ratio, see :class:`GearMesh`."""
 
 
 @dataclass(frozen=True)

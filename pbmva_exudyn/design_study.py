@@ -49,8 +49,9 @@ LOG_NAME = "evaluations.jsonl"
 def resonance_speed_rpm(drivetrain, drive_shaft: str) -> float:
     """Drive speed where the first mesh order meets the highest linear mode [rpm].
 
-    The mode's undamped natural frequency (``Modes.natural_frequencies``) is used: the mesh
-    mode is damped at 0.707, so its damped frequency (``Modes.frequencies``) is 30 % lower.
+    The mode's undamped natural frequency (``Modes.natural_frequencies``) is used: with the
+    drivetrain-wide reading of the damping (``damping_basis = "shafts"``, zeta 0.707) the damped
+    frequency (``Modes.frequencies``) would lie 30 % lower.
 
     Example
     -------

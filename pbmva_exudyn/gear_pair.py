@@ -16,6 +16,7 @@ Example
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from types import SimpleNamespace
@@ -26,10 +27,10 @@ from . import geometry, iso6336, mesh_stiffness
 from .components import Drivetrain, GearMesh
 
 STIFFNESS_TRANSITION = 1e-5
-"""Width of the simulated stiffness jumps [mesh cycles]: 24 ns at 1000 rpm on the wind-turbine
-pair, far below any time step. With the paper's exact jump the implicit step now and then
-has no solution (1 of 25 nominal points from 100 to 1300 rpm failed Newton on the wind turbine
-with a PBMVA); with this ramp none did, and the contact-force p2p is unchanged to 1e-4."""
+"""Width of the stiffness ramps of a mesh resolved outside a simulation [mesh cycles]: 24 ns at
+1000 rpm on the wind-turbine pair, the paper's jump for every practical purpose. With an exact
+jump the implicit step now and then has no solution (1 of 25 nominal points from 100 to 1300
+rpm failed Newton on the wind turbine with a PBMVA); with a ramp none did."""
 
 
 @dataclass(frozen=True)
@@ -48,11 +49,18 @@ class MeshParameters:
     damping : float
         Mesh damping c [Ns/m].
     equivalent_mass : float
-        m_eq along the line of action [kg].
+        m_eq along the line of action of all inertia on the two shafts [kg] (the mesh mode).
+    damping_basis : str
+        ``"gear_pair"`` or ``"shafts"``: whose m_eq formed ``damping``.
+    damping_mass : float
+        That m_eq [kg]: of the two gear blanks, or ``equivalent_mass``.
     backlash : float
         [m]
     constant_stiffness : bool
     iso : IsoMeshStiffness
+    transition : float
+        Width of the stiffness ramps centred on the jumps [mesh cycles]; a simulation sets
+        it from its step (``SolverSettings.ramp_steps``).
     """
 
     name: str
@@ -65,14 +73,22 @@ class MeshParameters:
     k_ave: float
     damping: float
     equivalent_mass: float
+    damping_basis: str
+    damping_mass: float
     backlash: float
     constant_stiffness: bool
     iso: iso6336.IsoMeshStiffness
+    transition: float = STIFFNESS_TRANSITION
 
     @property
     def natural_frequency(self) -> float:
-        """Mesh mode ``sqrt(K_ave / m_eq) / 2 pi`` of the pair alone [Hz]."""
+        """Mesh mode ``sqrt(K_ave / m_eq) / 2 pi`` of the two shafts alone [Hz]."""
         return math.sqrt(self.k_ave / self.equivalent_mass) / (2.0 * math.pi)
+
+    @property
+    def effective_damping_ratio(self) -> float:
+        """``c / (2 sqrt(K_ave m_eq))`` of the two shafts' mesh mode [-]."""
+        return self.damping / (2.0 * math.sqrt(self.k_ave * self.equivalent_mass))
 
     def stiffness(self, theta_driver, ops=mesh_stiffness.NUMPY_OPS):
         """K_m at the driver angle [N/m]; with symbolic ``ops`` an exudyn expression."""
@@ -80,7 +96,7 @@ class MeshParameters:
             return self.k_ave
         position = theta_driver * (self.driver_teeth / (2.0 * math.pi))
         return self.k_ave * mesh_stiffness.normalised_stiffness(position, self.contact_ratio, ops,
-                                                                STIFFNESS_TRANSITION)
+                                                                self.transition)
 
     def stiffness_summary(self, samples: int = 4000) -> dict:
         """ISO 6336 and Cai-Hayashi numbers of the mesh (JSON-ready, unit-suffixed keys)."""
@@ -95,6 +111,8 @@ class MeshParameters:
                 "cos_beta": iso.cos_beta, "face_width_m": iso.face_width,
                 "base_radius_driver_m": self.driver_radius, "base_radius_driven_m": self.driven_radius,
                 "equivalent_mass_kg": self.equivalent_mass, "damping_Ns_per_m": self.damping,
+                "damping_basis": self.damping_basis, "damping_mass_kg": self.damping_mass,
+                "effective_damping_ratio": self.effective_damping_ratio,
                 "natural_frequency_Hz": self.natural_frequency}
 
     def deflection(self, theta_a, theta_b):
@@ -120,24 +138,24 @@ class MeshParameters:
 
         K_m jumps where one and two tooth pairs alternate, so the force jumps there and its
         extremes sit at the jumps, between time steps. The states are smooth, so they are
-        interpolated linearly to the instant the mesh position crosses the switch and the
-        force is evaluated just before and just after it. Peak-to-peak values then converge
-        with the integration error instead of with where the samples fall.
+        interpolated linearly to the instant the mesh position crosses the jump and the
+        force of the paper's exact jump is evaluated just before and just after it (the
+        simulated ramp, centred on the jump, keeps the states right to the second order).
+        Peak-to-peak values then converge with the integration error instead of with where
+        the samples fall.
         """
         if self.constant_stiffness:
             return np.empty(0)
-        eps = self.contact_ratio
+        exact = dataclasses.replace(self, transition=0.0)
         position = self.driver_teeth * np.asarray(theta_a) / (2.0 * math.pi)
         states = [np.asarray(x) for x in (theta_a, theta_b, omega_a, omega_b)]
         forces = []
-        # a pair leaves over [eps - 1 - w, eps - 1] and the next enters over [1 - w, 1): the
-        # force's extremes are at the two ends of each ramp
-        for end in (eps - 1.0, 1.0):
-            for at in (end - STIFFNESS_TRANSITION * (1 + 1e-6), end + 1e-9):
+        for end in (self.contact_ratio - 1.0, 1.0):
+            for at in (end - 1e-9, end + 1e-9):
                 cycle = np.floor(position - at)
                 i = np.nonzero(cycle[1:] != cycle[:-1])[0]
                 w = (cycle[i + 1] + at - position[i]) / (position[i + 1] - position[i])
-                forces.append(self.contact_force(*(x[i] + w * (x[i + 1] - x[i]) for x in states)))
+                forces.append(exact.contact_force(*(x[i] + w * (x[i + 1] - x[i]) for x in states)))
         return np.concatenate(forces)
 
 
@@ -145,8 +163,17 @@ NUMPY_KIT = SimpleNamespace(max=np.maximum, where=np.where, real=float, mesh_ops
 """The numpy operations of :meth:`MeshParameters.contact_force`."""
 
 
+def equivalent_mass(radius_a: float, inertia_a: float, radius_b: float, inertia_b: float) -> float:
+    """``m_eq = 1 / (rb_a^2 / J_a + rb_b^2 / J_b)`` along the line of action [kg]."""
+    return 1.0 / (radius_a**2 / inertia_a + radius_b**2 / inertia_b)
+
+
 def resolve_mesh(drivetrain: Drivetrain, mesh: GearMesh, include_absorbers: bool = True) -> MeshParameters:
-    """Numbers of a mesh within its drivetrain (m_eq uses the whole inertia of each shaft)."""
+    """Numbers of a mesh within its drivetrain.
+
+    ``equivalent_mass`` takes the whole inertia of each shaft; the damping takes the m_eq of
+    the mesh's ``damping_basis`` (the gear blanks by default, see :class:`GearMesh`).
+    """
     driver, driven = drivetrain[mesh.driver], drivetrain[mesh.driven]
     eps = mesh.contact_ratio
     if eps is None:
@@ -155,15 +182,16 @@ def resolve_mesh(drivetrain: Drivetrain, mesh: GearMesh, include_absorbers: bool
                                      c_m=mesh.theoretical_factor, c_r=mesh.blank_factor,
                                      c_b=mesh.basic_rack_factor)
     rb_a, rb_b = driver.geometry.base_radius, driven.geometry.base_radius
-    j_a = drivetrain.shaft_inertia(driver.shaft, include_absorbers)
-    j_b = drivetrain.shaft_inertia(driven.shaft, include_absorbers)
-    m_eq = 1.0 / (rb_a**2 / j_a + rb_b**2 / j_b)
+    m_eq = equivalent_mass(rb_a, drivetrain.shaft_inertia(driver.shaft, include_absorbers),
+                           rb_b, drivetrain.shaft_inertia(driven.shaft, include_absorbers))
+    m_damping = m_eq if mesh.damping_basis == "shafts" else equivalent_mass(
+        rb_a, driver.blank_inertia, rb_b, driven.blank_inertia)
     return MeshParameters(
         name=mesh.name, driver_shaft=driver.shaft, driven_shaft=driven.shaft,
         driver_radius=rb_a, driven_radius=rb_b, driver_teeth=driver.geometry.teeth,
         contact_ratio=eps, k_ave=iso.k_ave,
-        damping=2.0 * mesh.damping_ratio * math.sqrt(iso.k_ave * m_eq),
-        equivalent_mass=m_eq, backlash=mesh.backlash,
+        damping=2.0 * mesh.damping_ratio * math.sqrt(iso.k_ave * m_damping),
+        equivalent_mass=m_eq, damping_basis=mesh.damping_basis, damping_mass=m_damping, backlash=mesh.backlash,
         constant_stiffness=mesh.constant_stiffness, iso=iso)
 
 

@@ -19,8 +19,8 @@ Example
 >>> from pbmva_exudyn.evaluation_log import DesignProblem
 >>> problem = DesignProblem.from_model(load_model("models/wind_turbine.toml"), orders=(25,))
 >>> design = hot_start(problem, (25,), max_amplitude=6000.0)
->>> 600 < design.amplitudes[0] < 700, round(design.phases[0], 1)  # [Nm], [rad]
-(True, -1.8)
+>>> 1300 < design.amplitudes[0] < 1500, round(design.phases[0], 1)  # [Nm], [rad]
+(True, -1.1)
 """
 
 from __future__ import annotations

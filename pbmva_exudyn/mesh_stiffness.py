@@ -122,11 +122,12 @@ def normalised_stiffness(mesh_position, contact_ratio, ops=NUMPY_OPS, transition
     ops : Ops, optional
         :data:`NUMPY_OPS` (default) or :func:`symbolic_ops`.
     transition : float, optional
-        Width [mesh cycles] over which a pair leaves or enters contact. 0 (default) is the
-        paper's jump. A time integrator's implicit step has no solution when the stiffness
-        jumps inside it at the wrong place, so the simulator uses a ramp far narrower than
-        a time step (see :data:`pbmva_exudyn.gear_pair.STIFFNESS_TRANSITION`); both ramps
-        end where the jumps are and change the mean by less than ``transition^2``.
+        Width [mesh cycles] of a linear ramp, centred on each jump, over which a pair leaves
+        or enters contact. 0 (default) is the paper's jump. The simulator makes it a couple
+        of time steps wide (see ``pbmva_exudyn.settings.SolverSettings.ramp_steps``): a fixed step
+        that straddles an exact jump puts its impulse at the wrong instant, an error of the
+        first order in the step that scatters with where the jump falls, while a centred
+        ramp keeps the impulse (and the mean) of the jump to the second order in its width.
 
     Returns
     -------
@@ -150,10 +151,12 @@ def normalised_stiffness(mesh_position, contact_ratio, ops=NUMPY_OPS, transition
     if not transition:
         return ops.where(s < contact_ratio - 1.0, one_pair + trailing, one_pair)
     inverse = 1.0 / transition
-    leaving = ops.clip01((contact_ratio - 1.0) * inverse - s * inverse)
-    entering = ops.clip01(s * inverse - (1.0 - transition) * inverse)
-    # the entering pair starts at k1(0) = 0.55 scale
-    return one_pair + leaving * trailing + entering * (0.55 * scale)
+    leaving = ops.clip01((contact_ratio - 1.0) * inverse - s * inverse + 0.5)
+    # the ramp of the pair entering at s = 0 (= 1) is cut by the mod: its first half ends a
+    # cycle, with the entering pair at k1(0) = 0.55 scale, and its second half starts the next
+    entered = ops.clip01(s * inverse + 0.5)
+    entering = ops.clip01(s * inverse - inverse + 0.5)
+    return entered * one_pair + leaving * trailing + entering * (0.55 * scale)
 
 
 def pairs_in_contact(mesh_position, contact_ratio) -> np.ndarray:

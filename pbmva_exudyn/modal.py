@@ -9,7 +9,7 @@ Example
 >>> dt = load_model("models/wind_turbine.toml").drivetrain
 >>> modes = linear_modes(dt)
 >>> round(modes.natural_frequencies[-1]), round(modes.frequencies[-1])  # mesh mode: undamped, damped [Hz]
-(348, 246)
+(348, 346)
 """
 
 from __future__ import annotations

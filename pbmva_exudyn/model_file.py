@@ -63,6 +63,10 @@ def _helix(v):
     return None if 0.0 <= v < 45.0 else "must be in [0, 45) degrees"
 
 
+def _damping_basis(v):
+    return None if v in c.DAMPING_BASES else f"must be one of {', '.join(map(repr, c.DAMPING_BASES))}"
+
+
 def _fraction(v):
     return None if 0.0 < v <= 1.0 else "must be in (0, 1]"
 
@@ -89,7 +93,7 @@ SCHEMA = {
         "damping_ratio": (float, True, _non_negative), "contact_ratio": (float, False, _contact_ratio),
         "basic_rack_factor": (float, False, _positive), "theoretical_factor": (float, False, _positive),
         "blank_factor": (float, False, _positive), "backlash_m": (float, False, _non_negative),
-        "constant_stiffness": (bool, False, None),
+        "constant_stiffness": (bool, False, None), "damping_basis": (str, False, _damping_basis),
     },
     "shaft_spring": {"name": (str, True, None), "shaft_a": (str, True, None), "shaft_b": (str, True, None),
                      "stiffness_Nm_per_rad": (float, True, _positive),
@@ -191,7 +195,8 @@ def _elements(tables):
         yield c.GearMesh(d["name"], d["driver"], d["driven"], d["damping_ratio"],
                          contact_ratio=d.get("contact_ratio"), basic_rack_factor=d.get("basic_rack_factor"),
                          theoretical_factor=d.get("theoretical_factor", 0.8), blank_factor=d.get("blank_factor", 1.0),
-                         backlash=d.get("backlash_m", 0.0), constant_stiffness=d.get("constant_stiffness", False))
+                         backlash=d.get("backlash_m", 0.0), constant_stiffness=d.get("constant_stiffness", False),
+                         damping_basis=d.get("damping_basis", "gear_pair"))
     for d in tables.get("shaft_spring", []):
         yield c.ShaftSpring(d["name"], d["shaft_a"], d["shaft_b"], d["stiffness_Nm_per_rad"],
                             d.get("damping_Nms_per_rad", 0.0))

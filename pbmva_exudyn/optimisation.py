@@ -132,15 +132,18 @@ class ConfigurationResult:
     metrics : dict
         Window metrics of the design (contact force p2p [N], ...).
     starts : dict
-        ``"influence"`` / ``"fourier"`` -> ``{"design", "cost", "reduction_percent"}``.
+        The analytic hot starts ``"influence"`` / ``"fourier"`` ->
+        ``{"design", "cost", "reduction_percent"}``.
     evaluations : int
         Distinct designs the optimiser asked for (the budget counts these) [-].
     simulations : int
         Of those, the ones simulated in this run (the rest came from the log) [-].
     wall_time_s : float
-        [s]
+        Of this configuration alone [s].
     message : str
-        How the backend ended.
+        Which start the backend began from and how it ended.
+    start_count : int
+        Start designs evaluated before the backend (:func:`start_designs`) [-].
     """
 
     orders: tuple
@@ -153,6 +156,7 @@ class ConfigurationResult:
     simulations: int
     wall_time_s: float
     message: str
+    start_count: int = 0
 
     @property
     def reduction_percent(self) -> float:
@@ -207,9 +211,11 @@ class _Objective:
                        for p0, u in zip(self.start_phases, x[1::2]))
         return self.orders, amplitudes, phases
 
-    def scaled(self, amplitudes):
-        """Scaled vector of amplitudes [Nm] at the start phases."""
-        return np.ravel([[a / self.max_amplitude, 0.0] for a in amplitudes])
+    def scaled(self, amplitudes, phases=None):
+        """Scaled vector of amplitudes [Nm] and phases [rad] (default: the start phases)."""
+        phases = self.start_phases if phases is None else phases
+        return np.ravel([[a / self.max_amplitude, math.remainder(p - p0, 2.0 * math.pi) / math.pi]
+                         for a, p, p0 in zip(amplitudes, phases, self.start_phases)])
 
     def map(self, xs):
         designs = [self.physical(x) for x in xs]
@@ -362,6 +368,78 @@ def optimise(model, orders=None, combinations="all", *, backend: str = "scipy", 
     return result
 
 
+SCAN_PHASES = 8
+"""Phases of the coarse scan per order, a full turn [-]."""
+
+SCAN_AMPLITUDES = (1.0, 2.0)
+"""Amplitudes of the coarse scan, times the hot start's [-]: on the wind-turbine case the p2p
+optima of the single orders 25, 50 and 75 lie at 0.86, 1.11 and 2.03 times the
+harmonic-cancelling amplitude of the influence start."""
+
+_SCAN_FLOOR = 0.05
+"""Smallest scan amplitude, as a fraction of the amplitude bound: an order whose hot start is
+near zero is still scanned at a useful size."""
+
+
+def start_designs(conf, analytic, max_amplitude, designed) -> dict:
+    """Named start designs ``(amplitudes [Nm], phases [rad])`` of one configuration.
+
+    The p2p cost is not smooth and its optimum need not lie near the harmonic-cancelling
+    hot start: for order 75 alone on the wind-turbine case the influence start makes the
+    ripple worse, its phase is about pi off the optimum, and a single Nelder-Mead run from
+    it stops at A = 0. So every configuration starts from the best of:
+
+    - ``"hot_start"``: the analytic start, and ``"hot_start_turned"``: its phases turned by pi;
+    - ``"sub:ORDERS"``: the best design of every sub-configuration already designed in the
+      study, with zero amplitude on the orders it lacks (a configuration can then never end
+      above its sub-configurations), and ``"singles"``, the singles' bests together;
+    - ``"scan:N:K"``: where no sub-configuration carries order N, a coarse scan of its
+      phase (:data:`SCAN_PHASES` values) at :data:`SCAN_AMPLITUDES` times its start
+      amplitude, the other orders at their start.
+
+    Parameters
+    ----------
+    conf : tuple of int
+    analytic : tuple
+        ``(amplitudes, phases)`` of the hot start.
+    max_amplitude : float
+        [Nm]
+    designed : dict
+        Order tuple -> best ``(amplitudes, phases)`` of configurations designed before.
+    """
+    amplitudes, phases = (list(v) for v in analytic)
+    starts = {"hot_start": (tuple(amplitudes), tuple(phases)),
+              "hot_start_turned": (tuple(amplitudes), tuple(math.remainder(p + math.pi, 2 * math.pi)
+                                                            for p in phases))}
+    covered = set()
+    for sub, (sub_amplitudes, sub_phases) in designed.items():
+        if len(sub) < len(conf) and set(sub) <= set(conf):
+            values = dict(zip(sub, zip(sub_amplitudes, sub_phases)))
+            starts["sub:" + "+".join(map(str, sub))] = (
+                tuple(values[n][0] if n in values else 0.0 for n in conf),
+                tuple(values[n][1] if n in values else p for n, p in zip(conf, phases)))
+            covered |= {n for n in sub if values[n][0] > 0.0}
+    if len(conf) > 1 and all((n,) in designed for n in conf):
+        starts["singles"] = (tuple(designed[(n,)][0][0] for n in conf), tuple(designed[(n,)][1][0] for n in conf))
+    for i, n in enumerate(conf):
+        if n in covered:
+            continue
+        size = max(amplitudes[i], _SCAN_FLOOR * max_amplitude)
+        for k in range(SCAN_PHASES):
+            for factor in SCAN_AMPLITUDES:
+                a, p = list(amplitudes), list(phases)
+                a[i] = min(factor * size, max_amplitude)
+                p[i] = math.remainder(phases[i] + 2 * math.pi * k / SCAN_PHASES, 2 * math.pi)
+                starts[f"scan:{n}:{k}:{factor:g}"] = (tuple(a), tuple(p))
+    return {name: (tuple(min(a, max_amplitude) for a in amp), ph) for name, (amp, ph) in starts.items()}
+
+
+def _levels(confs):
+    """Configurations grouped by size, smallest first: a level may start from the ones below."""
+    sizes = sorted({len(conf) for conf in confs})
+    return [[conf for conf in confs if len(conf) == size] for size in sizes]
+
+
 def _study(evaluator, problem, confs, backend, budget, max_amplitude, hot_start, options):
     original = evaluator.evaluate([((), (), ())])[0]
     original_cost = evaluator.cost(original)
@@ -369,34 +447,51 @@ def _study(evaluator, problem, confs, backend, budget, max_amplitude, hot_start,
         raise SolverError(original["error_time_s"], f"the original system: {original['error']}")
     influence = influence_map(problem, original, evaluator.evaluate(probe_designs(problem, original, max_amplitude)))
     result = OptimisationResult(problem, evaluator.cost_name, original_cost, original["metrics"], influence)
+    designed = {}
 
     def one(conf):
         t0 = time.perf_counter()
-        starts = {"influence": influence.start(conf, max_amplitude),
-                  "fourier": fourier_start(problem, original, conf, max_amplitude)}
-        objective = _Objective(evaluator, conf, starts[hot_start][1], max_amplitude, original_cost, budget)
-        x0 = objective.scaled(starts[hot_start][0])
-        # the chosen start as the objective maps it, so the optimiser's first call is a cache hit
-        starts[hot_start] = objective.physical(x0)[1:]
-        records = dict(zip(starts, evaluator.evaluate([(conf, *s) for s in starts.values()])))
-        options_conf = dataclasses.replace(options, amplitude_mask=(True, False) * len(conf))
+        analytic = {"influence": influence.start(conf, max_amplitude),
+                    "fourier": fourier_start(problem, original, conf, max_amplitude)}
+        references = dict(zip(analytic, evaluator.evaluate([(conf, *s) for s in analytic.values()])))
+        starts = start_designs(conf, analytic[hot_start], max_amplitude, designed)
+        objective = _Objective(evaluator, conf, starts["hot_start"][1], max_amplitude, original_cost, budget)
+        names = list(starts)
         try:
-            message = backends.run(backend, objective, x0, [0.0, -1.0] * len(conf), [1.0, 1.0] * len(conf),
-                                   options_conf)
+            costs = objective.map([objective.scaled(*starts[name]) for name in names])
         except BudgetExhausted:
-            message = "budget spent"
-        best = objective.best_record
-        keys = objective.seen | {record_key(r) for r in records.values()}
+            message, chosen = "budget spent on the starts", None
+        else:
+            chosen = names[int(np.argmin(costs))]
+            # centred on the chosen start as it was evaluated, so the phase box is a full turn
+            # around it and the backend's first call is a cache hit
+            _, amplitudes, objective.start_phases = objective.physical(objective.scaled(*starts[chosen]))
+            x0 = objective.scaled(amplitudes)
+            options_conf = dataclasses.replace(options, amplitude_mask=(True, False) * len(conf))
+            try:
+                message = backends.run(backend, objective, x0, [0.0, -1.0] * len(conf), [1.0, 1.0] * len(conf),
+                                       options_conf)
+            except BudgetExhausted:
+                message = "budget spent"
+        # the best of every evaluation of this configuration, never the optimiser's last point
+        best = min([objective.best_record, *references.values()], key=lambda r: (evaluator.cost(r), record_key(r)))
+        designed[conf] = (tuple(best["amplitudes_Nm"]), tuple(best["phases_rad"]))
+        keys = objective.seen | {record_key(r) for r in references.values()}
         return ConfigurationResult(
-            conf, _design(problem, best), objective.best_cost, original_cost, best["metrics"],
+            conf, _design(problem, best), evaluator.cost(best), original_cost, best["metrics"],
             {k: {"design": _design(problem, r), "cost": evaluator.cost(r),
-                 "reduction_percent": reduction(evaluator.cost(r), original_cost)} for k, r in records.items()},
-            len(objective.seen), len(keys - evaluator.log.loaded), time.perf_counter() - t0, message)
+                 "reduction_percent": reduction(evaluator.cost(r), original_cost)} for k, r in references.items()},
+            len(objective.seen), len(keys - evaluator.log.loaded), time.perf_counter() - t0,
+            f"from {chosen}: {message}" if chosen else message, len(starts))
 
-    if evaluator.executor is None or len(confs) == 1:
-        result.configurations = [one(conf) for conf in confs]
-    else:
-        result.configurations = _in_threads(one, confs, evaluator)
+    for level in _levels(confs):
+        if evaluator.executor is None or len(level) == 1:
+            done = [one(conf) for conf in level]
+        else:
+            done = _in_threads(one, level, evaluator)
+        result.configurations += done
+    order = {conf: i for i, conf in enumerate(confs)}
+    result.configurations.sort(key=lambda r: order[r.orders])
     return result
 
 

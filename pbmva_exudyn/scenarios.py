@@ -85,12 +85,17 @@ def runup_drivetrain(plant: c.Drivetrain, op: OperatingPoint, runup: RunupSettin
                 "damping_ratio": controller.damping_ratio}
 
 
+def mesh_frequencies(drivetrain: c.Drivetrain, drive_shaft: str, speed: float) -> dict:
+    """Mesh name -> its mesh frequency at a drive shaft ``speed`` [rad/s] [Hz]."""
+    ratios = drivetrain.speed_ratios(drive_shaft)
+    return {p.name: p.driver_teeth * ratios[p.driver_shaft] * speed / (2 * math.pi)
+            for p in resolve_meshes(drivetrain)}
+
+
 def frequencies_of_interest(drivetrain: c.Drivetrain, drive_shaft: str, max_speed: float, mesh_harmonics: int):
     """``(highest natural frequency, highest mesh harmonic)`` at ``max_speed`` [Hz]."""
     modes = linear_modes(drivetrain)
-    ratios = drivetrain.speed_ratios(drive_shaft)
-    mesh = max((p.driver_teeth * ratios[p.driver_shaft] * max_speed / (2 * math.pi)
-                for p in resolve_meshes(drivetrain)), default=0.0)
+    mesh = max(mesh_frequencies(drivetrain, drive_shaft, max_speed).values(), default=0.0)
     return float(np.max(modes.natural_frequencies, initial=0.0)), mesh_harmonics * mesh
 
 
@@ -139,7 +144,10 @@ def _solve(dt, drive_shaft, speed, max_speed, end_time, solver, scenario, window
     if breakpoint and solver.step is None:
         # a kink of the speed profile between two steps would leave a velocity transient
         step = breakpoint / math.ceil(breakpoint / step)
-    system = build(dt, static_state(dt, drive_shaft, speed, drive_angle=drive_angle), solver.formulation)
+    transitions = {name: solver.ramp_steps * step * f
+                   for name, f in mesh_frequencies(dt, drive_shaft, max_speed).items()}
+    system = build(dt, static_state(dt, drive_shaft, speed, drive_angle=drive_angle), solver.formulation,
+                   transitions)
     method = solver.method
     if method != "generalized_alpha" and dt.of_type(c.SpeedSource):
         raise ScenarioError(f"method {method!r} cannot drive a speed source in exudyn (the prescribed angle is "

@@ -104,11 +104,11 @@ class SolverSettings:
     mesh_harmonics : int
         Harmonics of the mesh frequency of interest [-] (3: orders 25, 50, 75).
     steps_per_mode_period : int
-        Steps per period of the highest natural frequency (the mesh mode) [-]. The
-        Cai-Hayashi stiffness jumps where one and two tooth pairs alternate and each jump
-        kicks the mesh mode; the force peak after a jump converges only to first order in
-        the step. Measured on the wind-turbine pair: 280 steps a mode period give the
-        contact-force peak-to-peak within 1 % (2 % at 140), whatever the speed.
+        Steps per period of the highest natural frequency (the mesh mode) [-]. Each
+        stiffness jump kicks the mesh mode. With the jumps simulated as ramps
+        ``ramp_steps`` wide, 140 steps a mode period keep the contact-force p2p of the
+        wind-turbine pair and of every Table 3 design within 0.3 % of a tenth of the step
+        (0.1 % at 280).
     spectral_radius : float
         Generalized-alpha numerical damping at infinite frequency [-].
     method : str
@@ -127,16 +127,30 @@ class SolverSettings:
         element, no contact loss: the engine's floor and modal checks).
     output_every : int
         Store every n-th step [-].
+    ramp_steps : float
+        Width of the simulated stiffness jumps in time steps at the top mesh frequency [-]:
+        each jump becomes a linear ramp centred on it. A fixed step that straddles an exact
+        jump puts its impulse at the wrong instant, an error of the first order in the step
+        that scatters with where each jump falls; a centred ramp a few steps wide keeps the
+        jump's impulse to the second order. Measured on the wind-turbine pair (original and
+        three Table 3 designs, contact-force p2p against a tenth of the step): with ramps of
+        1e-5 cycles the error scatters from -0.2 to +1.5 % at 280 steps a mesh-mode period
+        and 0.4-0.8 % remain at 560; with ramps 2 steps wide it is -0.04 to -0.12 % at 280
+        and -0.10 to -0.27 % at 140, falling smoothly with the step. The ramp changes the
+        p2p's limit at a vanishing step by less than 0.05 %. In a run-up the width is fixed
+        at the top speed, so at a tenth of it a ramp lasts 20 steps (0.2 ms on the wind
+        turbine, 7 % of the mesh mode's period).
     """
 
     step: float | None = None
     steps_per_period: int = 20
     mesh_harmonics: int = 3
-    steps_per_mode_period: int = 280
+    steps_per_mode_period: int = 140
     spectral_radius: float = 0.9
     method: str = "generalized_alpha"
     formulation: str = "symbolic"
     output_every: int = 1
+    ramp_steps: float = 2.0
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ from .model_file import load_model
 from .report import Report
 from .results import write_atomic, write_json
 from .study_comparison import SECTIONS as COMPARISON_SECTIONS
+from .study_table3 import section_table3
 
 PAPER = {
     "k_ave_N_per_um": 451.47,
@@ -141,50 +142,6 @@ def section_nominal(ctx: StudyContext):
                  f"{result.settings['settle_time_s']:.4f}, {result.settings['revolutions']}"])
     ctx.report.table(["quantity", "ours"], rows)
     ctx.report.figure(ctx.path("nominal_original_contact_force.png"), "Contact force at the nominal point")
-
-
-def section_table3(ctx: StudyContext):
-    """Table 3: PBMVA designs over the seven order combinations at the nominal point."""
-    from .absorbers import load_absorber
-    from .design_study import run_design_study
-
-    model = ctx.models["wind_turbine"]
-    budget = 30 if ctx.quick else None
-    out = ctx.path("table3")
-    rows = run_design_study(model, combinations="all", budget=budget, workers=ctx.workers, out_dir=out,
-                            progress=ctx.progress)
-    ctx.results["pbmva_springs"] = list(load_absorber(out / "best_absorber.json", model))
-    ctx.report.heading("PBMVA design at the nominal point (paper sec. 3, Table 3, Fig. 8)")
-    table = []
-    for r in rows:
-        paper = r["paper_reduction_percent"]
-        table.append(["+".join(map(str, r["orders"])), ", ".join(f"{a:.0f}" for a in r["amplitudes_Nm"]),
-                      ", ".join(f"{p:.3f}" for p in r["phases_rad"]),
-                      ", ".join(f"{j:.4f}" for j in r["rotor_inertias_kg_m2"]),
-                      f"{r['hot_start_reduction_percent']:.1f}", f"{r['reduction_percent']:.2f}",
-                      "-" if paper is None else f"{paper:.2f}",
-                      f"{r['reduction_without_rotor_inertia_percent']:.2f}", r["evaluations"],
-                      f"{r['wall_time_s']:.1f}"])
-    ctx.report.table(["orders", "A [Nm]", "phi [rad]", "J rotor [kg m^2]", "hot start [%]", "reduction [%]",
-                      "paper [%]", "without rotor J [%]", "evaluations", "wall time [s]"], table)
-    best = max(rows, key=lambda r: r["reduction_percent"])
-    single = {tuple(r["orders"]): r["reduction_percent"] for r in rows if len(r["orders"]) == 1}
-    gaps = [abs(r["reduction_percent"] - r["paper_reduction_percent"]) for r in rows
-            if r["paper_reduction_percent"] is not None]
-    ctx.report.paragraph(
-        f"Reductions are 100 (1 - p2p / p2p_original) of the contact-force peak-to-peak over the last two "
-        f"fast-shaft revolutions (original {rows[0]['original_cost'] / 1e3:.2f} kN). The best configuration is "
-        f"{'+'.join(map(str, best['orders']))} with {best['reduction_percent']:.1f} % (paper: 64.36 % for 25+50+75); "
-        f"order 25 alone gives {single.get((25,), float('nan')):.1f} % (paper 60.76 %). Our numbers differ from the "
-        f"paper's by up to {max(gaps):.1f} points: the paper's Simscape model, its controller gains, its window and "
-        "its budget are not given, and its amplitude/phase rows are scrambled in the text, so only the ranking "
-        "(order 25 dominant, 5-15 points more from 50 and 75, 50 and 75 alone small) can be compared. "
-        "'hot start' is the influence-coefficient start before any optimiser step (DESIGN-NOTES sec. 4). "
-        "The spring rotors (paper eq. 11, k_AR = 1) are added to the fast shaft; 'without rotor J' simulates "
-        "the same springs without them.")
-    for name, caption in (("validation_nominal.png", "Fig. 8: original vs best PBMVA at the nominal point"),
-                          ("validation_resonance.png", "Fig. 8c: original vs best PBMVA at the mesh resonance")):
-        ctx.report.figure(out / name, caption)
 
 
 def section_tmd(ctx: StudyContext):

@@ -12,7 +12,7 @@ Example
 >>> m = load_model("wind_turbine")
 >>> sweep = sweep_systems(m, {"original": m.drivetrain}, (0.5, 1.0), (1.0,), workers=1, progress=False)
 >>> sweep.speed_rpm.tolist(), [round(v / 1e3) for v in sweep.metric("original", "contact_force_p2p_N")]
-([500.0, 1000.0], [30, 27])
+([500.0, 1000.0], [37, 36])
 """
 
 from __future__ import annotations

@@ -48,7 +48,7 @@ def test_every_subcommand_explains_its_options():
 def test_console_entry_point_runs_as_module():
     done = subprocess.run([sys.executable, "-m", "pbmva_exudyn", "models"], capture_output=True, text=True)
     assert done.returncode == 0
-    assert done.stdout.split() == ["reference_gear_pair", "wind_turbine"]
+    assert done.stdout.split() == ["reference_gear_pair", "wind_turbine", "wind_turbine_shaft_damping"]
 
 
 def test_unknown_option_value_exits_2():

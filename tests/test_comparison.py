@@ -19,12 +19,10 @@ from pbmva_exudyn.settings import RPM, RunupSettings
 from pbmva_exudyn.study import StudyContext
 from pbmva_exudyn.systems import SYSTEM_NAMES, ActiveSettings, named_systems
 
-# A PBMVA close to the optimum, found with
-#   optimisation.optimise(model, combinations=[(25, 50, 75)], budget=500, workers=2)
-# (Nelder-Mead from the influence-coefficient hot start; budget spent, 50.0 % contact-force
-# p2p reduction at 1000 rpm / 15 kNm). The optimum is flat: 150 evaluations gave 49.0 % with
-# other amplitudes. The assertions below are on fresh simulations of it.
-ORDERS, AMPLITUDES, PHASES = (25, 50, 75), (688.64, 684.08, 0.0), (-1.1345, -0.3104, -2.6706)
+# The 25+50+75 PBMVA of the Table 3 study, optimisation.optimise(model, combinations="all",
+# workers=2) at the default budget (62.8 % contact-force p2p reduction at 1000 rpm / 15 kNm).
+# The assertions below are on fresh simulations of it.
+ORDERS, AMPLITUDES, PHASES = (25, 50, 75), (1017.0, 717.0, 144.0), (-0.937, 0.073, -1.113)
 SPEEDS = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 
 
@@ -58,8 +56,8 @@ def test_pbmva_lowers_the_contact_force_p2p_at_every_sweep_speed(sweep):
     pbmva = sweep.metric("pbmva", "contact_force_p2p_N")
     assert np.all(np.isfinite(original)) and np.all(pbmva < original)
     assert sweeps.absorber_verdict(sweep, "pbmva")["worse_p2p_speeds_rpm"] == []
-    # about half the ripple at the design point, as the optimiser found
-    assert 100 * (1 - pbmva[-1] / original[-1]) == pytest.approx(50.0, abs=2.0)
+    # the design study's reduction at the design point
+    assert 100 * (1 - pbmva[-1] / original[-1]) == pytest.approx(62.8, abs=0.5)
 
 
 def test_tmd_lowers_order_25_at_its_tuning_speed_and_is_worse_elsewhere(sweep):
@@ -81,8 +79,12 @@ def test_active_variant_cancels_low_speed_ripple_and_is_the_pbmva_above_the_cros
     assert active.orders == (25, 50)
     chosen = {n: systems[n] for n in ("pbmva", "pbmva_active")}
     below = sweeps.sweep_systems(model, chosen, (0.2, 0.3), (1.0,), workers=1, progress=False)
+    for order in active.orders:
+        ripple = {n: below.metric(n, f"order_{order}") for n in chosen}
+        assert np.all(ripple["pbmva_active"] < 0.5 * ripple["pbmva"])
+    # order 75 is left to the springs: at 300 rpm it is 375 Hz, next to the 348 Hz mesh mode
     ripple = {n: below.metric(n, "order_ripple_rms_N") for n in chosen}
-    assert np.all(ripple["pbmva_active"] < 0.5 * ripple["pbmva"])
+    assert np.all(ripple["pbmva_active"] < ripple["pbmva"])
     above = sweeps.sweep_systems(model, chosen, (0.6, 0.9), (1.0,), workers=1, progress=False)
     np.testing.assert_allclose(above.metric("pbmva_active", "contact_force_p2p_N"),
                                above.metric("pbmva", "contact_force_p2p_N"), rtol=1e-9)

@@ -74,7 +74,7 @@ def test_readme_python_example_runs(tmp_path, monkeypatch):
     namespace = {}
     exec(compile(code, "README.md", "exec"), namespace)
     p2p = namespace["result"].metrics()["contact_force_p2p_N"]
-    # the example's order-25 spring is the Table 3 design (about 44 % off the 26.7 kN original;
-    # without its rotor inertia here)
-    assert 0.5 * 26.7e3 < p2p < 0.6 * 26.7e3
+    # the example's order-25 spring is the Table 3 design, 59.6 % off the 35.9 kN original (here
+    # without its rotor inertia)
+    assert p2p == pytest.approx((1 - 0.596) * 35.9e3, rel=0.03)
     assert (tmp_path / "contact_force.png").stat().st_size > 10_000

@@ -1,7 +1,8 @@
-"""PBMVA optimisation on the wind-turbine model: reductions, hot starts, resume, determinism.
+"""PBMVA optimisation on the wind-turbine model: Table 3, hot starts, resume, determinism.
 
-Budgets are short (tens of evaluations of ~0.1 s each); the reductions asserted are real
-numbers of this model, printed beside the paper's.
+The Table 3 study runs at the budget ``pbmva reproduce`` uses (120 evaluations of ~0.05 s per
+configuration, about 40 s on two workers); the other tests use short budgets. The reductions
+asserted are real numbers of this model, printed beside the paper's.
 """
 
 import dataclasses
@@ -13,10 +14,11 @@ import pytest
 
 from pbmva_exudyn import backends
 from pbmva_exudyn.design_study import PAPER_TABLE3
-from pbmva_exudyn.evaluation_log import DesignProblem, record_key, simulate
+from pbmva_exudyn.evaluation_log import DesignProblem, read_log, record_key, simulate
 from pbmva_exudyn.hot_start import hot_start
 from pbmva_exudyn.model_file import load_model
-from pbmva_exudyn.optimisation import OptionError, configurations, optimise
+from pbmva_exudyn.optimisation import DEFAULT_BUDGET, OptionError, configurations, optimise
+from pbmva_exudyn.study_table3 import PAPER_DESIGNS
 
 
 @pytest.fixture(scope="module")
@@ -25,29 +27,75 @@ def model():
 
 
 @pytest.fixture(scope="module")
-def study(model):
-    """Singles and the three-order absorber, 60 evaluations each, on two workers."""
-    return optimise(model, combinations="25;50;75;25+50+75", budget=60, workers=2, progress=False)
+def log_path(tmp_path_factory):
+    return tmp_path_factory.mktemp("table3") / "evaluations.jsonl"
+
+
+@pytest.fixture(scope="module")
+def study(model, log_path):
+    """Paper Table 3: the seven configurations at the default budget, on two workers."""
+    result = optimise(model, combinations="all", budget=DEFAULT_BUDGET, workers=2, log_path=log_path,
+                      progress=False)
+    print(f"\noriginal p2p {result.original_cost:.0f} N, {result.wall_time_s:.1f} s")
+    for conf in result.configurations:
+        print(f"{'+'.join(map(str, conf.orders))}: {conf.reduction_percent:.2f} % (paper "
+              f"{PAPER_TABLE3[conf.orders]} %), A {[round(a) for a in conf.design.amplitudes]} Nm, "
+              f"{conf.evaluations} evaluations, {conf.message}")
+    return result
 
 
 def _by_orders(result):
     return {c.orders: c for c in result.configurations}
 
 
+def test_table3_rows_lie_within_three_points_of_the_paper(study):
+    """Every row but 50+75: the paper's 50+75 design has A50 = 0 (its order-75 design again, 9.55 %
+    against 9.54 %), while this search finds both springs large and about 15 %; that row must
+    still be no worse than order 75 alone."""
+    confs = _by_orders(study)
+    for orders, paper in PAPER_TABLE3.items():
+        if orders != (50, 75):
+            assert confs[orders].reduction_percent == pytest.approx(paper, abs=3.0), orders
+    assert confs[(50, 75)].reduction_percent >= confs[(75,)].reduction_percent
+
+
+def test_order_75_alone_leaves_the_bad_hot_start(study):
+    c75 = _by_orders(study)[(75,)]
+    # the influence start makes the ripple worse; a single Nelder-Mead run from it stopped at A = 0
+    assert c75.starts["influence"]["reduction_percent"] < 0.0
+    assert c75.reduction_percent >= 7.0 and c75.design.amplitudes[0] > 1000.0
+
+
+def test_single_order_amplitudes_match_the_paper_within_15_percent(study):
+    for n in (25, 50, 75):
+        amplitude = _by_orders(study)[(n,)].design.amplitudes[0]
+        assert amplitude == pytest.approx(PAPER_DESIGNS[(n,)][0][0], rel=0.15), n
+
+
+def test_no_configuration_ends_below_its_sub_configurations(study):
+    confs = _by_orders(study)
+    for orders, conf in confs.items():
+        for sub, other in confs.items():
+            if len(sub) < len(orders) and set(sub) <= set(orders):
+                assert conf.reduction_percent >= other.reduction_percent - 1e-9, (orders, sub)
+
+
+def test_reported_design_is_the_best_logged_evaluation(study, log_path):
+    records = read_log(log_path)
+    for conf in study.configurations:
+        own = [r for r in records if tuple(r["orders"]) == conf.orders]
+        best = min(own, key=lambda r: r["metrics"]["contact_force_p2p_N"])
+        assert conf.cost == best["metrics"]["contact_force_p2p_N"]
+        assert conf.design.amplitudes == tuple(best["amplitudes_Nm"])
+        assert conf.design.phases == tuple(best["phases_rad"])
+        # the budget, the two analytic starts reported beside it and, for a single order, its two probes
+        assert len(own) <= DEFAULT_BUDGET + 2 + 2 * (len(conf.orders) == 1)
+
+
 def test_order_25_spring_reduces_contact_force_ripple(study):
     c25 = _by_orders(study)[(25,)]
-    print(f"\norder 25: {c25.reduction_percent:.2f} % (paper {PAPER_TABLE3[(25,)]} %), "
-          f"A {c25.design.amplitudes[0]:.0f} Nm, phi {c25.design.phases[0]:.3f} rad")
-    assert c25.reduction_percent >= 40.0
+    assert c25.reduction_percent >= 55.0
     assert c25.metrics["contact_force_p2p_N"] == pytest.approx(c25.cost)
-
-
-def test_three_orders_do_at_least_as_well_as_the_best_single(study):
-    confs = _by_orders(study)
-    singles = max(confs[(n,)].reduction_percent for n in (25, 50, 75))
-    for conf in study.configurations:
-        print(f"{conf.orders}: {conf.reduction_percent:.2f} % (paper {PAPER_TABLE3[conf.orders]} %)")
-    assert confs[(25, 50, 75)].reduction_percent >= singles
 
 
 def test_hot_starts_reduce_and_influence_beats_fourier(study):
@@ -57,11 +105,11 @@ def test_hot_starts_reduce_and_influence_beats_fourier(study):
         print(f"{orders}: influence start {s['influence']['reduction_percent']:.1f} %, "
               f"Fourier start {s['fourier']['reduction_percent']:.1f} %")
         assert s["influence"]["reduction_percent"] > s["fourier"]["reduction_percent"]
-    # DESIGN-NOTES sec. 4: ~24 % for order 25, ~41 % for 25+50+75 before any optimiser step
-    assert confs[(25,)].starts["influence"]["reduction_percent"] == pytest.approx(24.0, abs=6.0)
-    assert confs[(25, 50, 75)].starts["influence"]["reduction_percent"] > 35.0
-    # ... and the p2p optimum lies at a larger amplitude than the start
-    assert confs[(25,)].design.amplitudes[0] > 1.4 * confs[(25,)].starts["influence"]["design"].amplitudes[0]
+    # under the gear-pair damping reading the influence start removes most of the ripple already
+    assert confs[(25,)].starts["influence"]["reduction_percent"] > 50.0
+    assert confs[(25, 50, 75)].starts["influence"]["reduction_percent"] > 50.0
+    # ... and the optimiser still gains on it
+    assert confs[(25,)].reduction_percent > confs[(25,)].starts["influence"]["reduction_percent"] + 2.0
 
 
 def test_spring_rotor_inertia_changes_the_result(study):
@@ -90,8 +138,9 @@ def _signature(result):
 
 
 def test_serial_and_parallel_nelder_mead_agree(model):
-    serial = optimise(model, combinations="25;50", budget=12, workers=1, progress=False)
-    parallel = optimise(model, combinations="25;50", budget=12, workers=2, progress=False)
+    # 30: the 18 starts of a single order and a few Nelder-Mead steps
+    serial = optimise(model, combinations="25;50", budget=30, workers=1, progress=False)
+    parallel = optimise(model, combinations="25;50", budget=30, workers=2, progress=False)
     assert _signature(serial) == _signature(parallel)
 
 
@@ -99,7 +148,7 @@ def test_differential_evolution_is_deterministic_with_a_seed(model, tmp_path):
     paths = []
     for i, seed in enumerate((3, 3, 4)):
         log = tmp_path / f"{i}.jsonl"
-        optimise(model, orders=(25,), backend="scipy-de", budget=10, seed=seed, log_path=log, progress=False)
+        optimise(model, orders=(25,), backend="scipy-de", budget=30, seed=seed, log_path=log, progress=False)
         paths.append(_log_keys(log))
     assert paths[0] == paths[1]
     assert paths[0] != paths[2]
@@ -117,7 +166,7 @@ class _InterruptAfter:
 
 @pytest.mark.parametrize("backend", ["scipy", "nomad"])
 def test_resume_after_interrupt_repeats_no_evaluation(model, tmp_path, backend):
-    options = dict(orders=(25,), backend=backend, budget=20, progress=False)
+    options = dict(orders=(25,), backend=backend, budget=30, progress=False)
     reference = optimise(model, log_path=tmp_path / "reference.jsonl", **options)
     log = tmp_path / "interrupted.jsonl"
     with pytest.raises(KeyboardInterrupt):

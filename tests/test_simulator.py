@@ -54,7 +54,7 @@ def test_free_mesh_vibration_has_frequency_sqrt_k_over_m_eq(formulation):
 
 def test_static_deflection_is_force_over_stiffness():
     dt = PLANT.with_constant_stiffness()
-    r = nominal(dt, OP, CTRL, end_time=0.15)
+    r = nominal(dt, OP, CTRL)
     k = r.in_window()
     te = r.transmission_error[MESH.name][k]
     assert -te.mean() == pytest.approx(F0 / MESH.k_ave, rel=1e-4)
@@ -65,7 +65,8 @@ def test_nominal_mean_contact_force_is_load_torque_over_base_radius():
     m = nominal(PLANT, OP, CTRL).metrics()
     assert m["contact_force_mean_N"] == pytest.approx(F0, rel=0.005)
     assert m["contact_loss_fraction"] == 0.0
-    assert 20e3 < m["contact_force_p2p_N"] < 35e3
+    # a tenth of the default step gives 35.91 kN (the default step is within 0.3 %)
+    assert m["contact_force_p2p_N"] == pytest.approx(35.91e3, rel=0.005)
 
 
 @pytest.mark.parametrize("fraction", [0.5, 0.8, 1.0])
@@ -147,7 +148,9 @@ def test_multi_stage_gearbox_torque_balance():
         c.Inertia("hub", "output", 20.0),
         c.GearMesh("stage1", "g1", "g2", 0.1), c.GearMesh("stage2", "g3", "g4", 0.1)))
     op = OperatingPoint("motor", 1500 * RPM, "output", 800.0)
-    r = nominal(dt, op, CTRL)
+    # the window must hold whole periods of the lightly damped forced response: 3 motor
+    # revolutions are 1 of the middle shaft, 19 stage-2 mesh cycles (2 revolutions leave 0.8 %)
+    r = nominal(dt, op, CTRL, revolutions=3)
     stage1, stage2 = resolve_meshes(dt)
     f2 = 800.0 / stage2.driven_radius
     f1 = f2 * stage2.driver_radius / stage1.driven_radius
