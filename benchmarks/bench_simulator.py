@@ -31,7 +31,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
-from scipy_reference import mesh_damping, simulate_nominal  # noqa: E402
+from scipy_model import mesh_damping, simulate_nominal  # noqa: E402
 
 from pbmva_exudyn import components as c  # noqa: E402
 from pbmva_exudyn.builder import build  # noqa: E402

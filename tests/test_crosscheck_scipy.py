@@ -1,15 +1,30 @@
-"""The EXUDYN simulator against the independent solve_ivp model (tests/scipy_reference.py).
+"""The EXUDYN simulator against the independent solve_ivp model (tests/scipy_model).
 
-Both implement the same equations (DESIGN-NOTES sec. 1-4); they share only the resolved
-numbers of the mesh (base radii, teeth, contact ratio, K_ave) and the controller gains that
-the exudyn run reports. The mesh damping is recomputed on the reference's side from the
-damping ratio.
+Both implement the same equations (DESIGN-NOTES sec. 1-4). They share no numbers: the
+reference derives base radii, contact ratio, K_ave, blank inertias, the mesh damping and
+the controller gains from the raw Table 2 data with its own hand formulas
+(:func:`scipy_model.wind_turbine_params`), the package from its model file; the gains
+the exudyn run reports must equal the reference's (only the controller's tuning, bandwidth
+and damping ratio, is read from the model file). Every comparison runs in both readings
+of the paper's mesh damping ratio (``damping_basis``): ``models/wind_turbine.toml`` (the
+gear pair's m_eq, the default) and ``models/wind_turbine_shaft_damping.toml`` (all inertia
+on the two shafts).
 
-Sampling. The contact-force maximum sits right after the stiffness jump, so the p2p of a
-sampled signal depends on where the samples fall in the mesh cycle (the reference's
-docstring: -1.6 % at 10 us). The reference is therefore evaluated at the same mesh phases
-as exudyn's output samples: for the nominal point that is exudyn's output times shifted by
-the start offset (see :func:`_reference_nominal`), for the run-up exudyn's times themselves.
+Sampling. The force jumps with the stiffness, and the simulator makes each jump a ramp a
+couple of steps wide, so its samples near a jump are not the reference's. Peak-to-peak
+values compare what the package reports (``metrics()``: the samples plus the forces on
+both sides of each jump) with the reference sampled every 0.5 us; waveforms compare at the
+same mesh phases outside the ramps: for the nominal point exudyn's output times shifted by
+the start offset (see :func:`_reference_nominal`), for the run-up exudyn's times from
+exudyn's start angle. Only that start alignment is read from the exudyn run.
+
+Measured (PI 5 Hz, default step 2.05e-5 s), gear pair / shafts damping: p2p -0.09 / -1.41 %
+(PBMVA -0.22 / -0.07 %, TMD -0.08 / -1.10 %, 700 rpm 9 kNm -0.00 / -1.47 %; explicit
+midpoint +0.02 / -1.41 %), waveform 0.13 / 0.20 % of the p2p (at most 0.27 / 0.48 %), mean
+2.3e-6 / 1.2e-4; p2p at 4, 2, 1 times the step -0.96, -0.28, -0.09 % / -5.5, -2.8, -1.4 %
+(the samples alone -3.3, -1.3, -0.60 % / -17, -9.1, -4.7 %); run-up envelope 0.91 / 1.84 %,
+waveform 0.66 / 0.29 %. The shafts reading misses the 1 % of the reported p2p
+(:data:`RAMP_ISSUE`).
 """
 
 from __future__ import annotations
@@ -19,39 +34,55 @@ import functools
 import os
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pytest
 
 from pbmva_exudyn import components as c
-from pbmva_exudyn.gear_pair import STIFFNESS_TRANSITION
 from pbmva_exudyn.model_file import load_model
+from pbmva_exudyn.results import Result
 from pbmva_exudyn.scenarios import nominal, runup
 from pbmva_exudyn.settings import RPM, RunupSettings, SolverSettings
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from scipy_reference import mesh_damping, simulate_nominal, simulate_runup  # noqa: E402
+from scipy_model import (  # noqa: E402
+    runup_params,
+    simulate_nominal,
+    simulate_runup,
+    stiffness_jump_times,
+    wind_turbine_params,
+)
 
-MODEL = load_model(Path(__file__).parent.parent / "models" / "wind_turbine.toml")
-PLANT, OP, CTRL = MODEL.drivetrain, MODEL.operating_point, MODEL.controller
+MODEL_FILES = {"gear_pair": "wind_turbine.toml", "shafts": "wind_turbine_shaft_damping.toml"}
+"""The model file of each damping reading."""
+MODELS = {basis: load_model(Path(__file__).parent.parent / "models" / name) for basis, name in MODEL_FILES.items()}
+BASES = tuple(MODEL_FILES)
 END_TIME = 0.3
-# the reference docstring's table: LSODA rtol 1e-6 is within 0.01 % of DOP853 rtol 1e-11
+# tests/scipy_reference.py's table: LSODA rtol 1e-6 is within 0.01 % of DOP853 rtol 1e-11
 REFERENCE = dict(method="LSODA", rtol=1e-6)
 PBMVA = (c.MagneticSpring("n25", "fast", 1500.0, 25, 4.7), c.MagneticSpring("n50", "fast", 1000.0, 50, 4.2))
 TMD = c.TunedMassDamper("tmd", "fast", 0.9378, 4.632e6, 992.0)
+MEAN_TOLERANCE = 5e-4
+"""Mean contact force against the reference's time average [-]."""
+OTHER_POINT = (700.0, 9e3)
+"""Speed [rpm] and load [N m] of the off-nominal comparison."""
 
 
-def _mesh_arguments(r):
-    """Keyword arguments of the reference shared by both scenarios, from exudyn run ``r``."""
-    dt, p = r.drivetrain, r.mesh
-    j_a, j_b = dt.shaft_inertia(p.driver_shaft), dt.shaft_inertia(p.driven_shaft)
-    zeta = next(m for m in dt.of_type(c.GearMesh) if m.name == p.name).damping_ratio
-    return dict(rb_a=p.driver_radius, rb_b=p.driven_radius, z_a=p.driver_teeth, eps=p.contact_ratio,
-                k_ave=p.k_ave, c_mesh=mesh_damping(zeta, p.k_ave, j_a, j_b, p.driver_radius, p.driven_radius),
-                load_torque=r.settings["load_torque_Nm"]), j_a, j_b
+def _reference_params(basis, absorber=None, point=None):
+    """The reference's own parameters of a case: ``point`` (rpm, N m) or the nominal one.
+
+    The controller tuning (bandwidth, damping ratio) is a setting of the model file, not a
+    datum of the paper: it is handed to the reference, which derives the gains itself.
+    """
+    tuning = MODELS[basis].controller
+    assert tuning.kp is None and tuning.ki is None, "the reference derives the gains from the bandwidth"
+    tmd = (TMD.inertia, TMD.stiffness, TMD.damping) if absorber == "tmd" else None
+    return wind_turbine_params(*(point or ()), damping_basis=basis, tmd=tmd, bandwidth_hz=tuning.bandwidth,
+                               controller_damping=tuning.damping_ratio)
 
 
-def _reference_nominal(r, times):
+def _reference_nominal(r, params, absorber, times):
     """The reference run of the exudyn nominal run ``r``, sampled at the mesh phases of ``times``.
 
     exudyn starts the fast shaft at 0 and the slow one at -delta0/rb_b; the reference starts
@@ -60,148 +91,189 @@ def _reference_nominal(r, times):
     invariant under a shift of time, so the reference runs the same motion
     tau = delta0 / (rb_a omega_ref) earlier: F_ref(t - tau) = F_exudyn(t).
     """
-    dt, p = r.drivetrain, r.mesh
-    args, j_a, j_b = _mesh_arguments(r)
-    speed = r.settings["speed_rpm"] * RPM
-    tau = p.deflection(r.angles[p.driver_shaft][0], r.angles[p.driven_shaft][0]) / (p.driver_radius * speed)
-    tmd = [(d.inertia, d.stiffness, d.damping) for d in dt.of_type(c.TunedMassDamper)]
-    springs = [(s.amplitude, s.pole_pairs, s.phase) for s in dt.of_type(c.MagneticSpring)]
-    return simulate_nominal(**args, J_a=j_a, J_b=j_b, omega_ref=speed, kp=r.settings["kp_Nms_per_rad"],
-                            ki=r.settings["ki_Nm_per_rad"], springs=springs, tmd=tmd[0] if tmd else None,
-                            t_end=times[-1], t_eval=times - tau, **REFERENCE)
+    p = r.mesh
+    delta0 = p.deflection(r.angles[p.driver_shaft][0], r.angles[p.driven_shaft][0])
+    tau = delta0 / (params["rb_a"] * params["omega_ref"])
+    springs = [(s.amplitude, s.pole_pairs, s.phase) for s in PBMVA] if absorber == "pbmva" else ()
+    return simulate_nominal(**params, springs=springs, t_end=times[-1], t_eval=times - tau, **REFERENCE)
+
+
+class Case(NamedTuple):
+    """An exudyn nominal run and the reference's view of it."""
+
+    force: np.ndarray
+    """exudyn's contact force over the window [N]."""
+    reference: np.ndarray
+    """The reference's at the same mesh phases [N]."""
+    continuous_p2p: float
+    """The reference's p2p sampled every 0.5 us over the window [N]."""
+    run: Result
+    params: dict
+    """The reference's parameters (:func:`_reference_params`)."""
 
 
 @functools.lru_cache(maxsize=None)
-def _nominal_case(step_multiple=1, absorber=None, op=OP, method="generalized_alpha"):
-    """``(exudyn window force, reference force at the same mesh phases, exudyn run)``.
+def _nominal_case(basis, step_multiple=1, absorber=None, point=None, method="generalized_alpha") -> Case:
+    """exudyn and the reference on one nominal case.
 
-    ``step_multiple`` times the default step; ``absorber`` None, ``"pbmva"`` or ``"tmd"``;
+    ``basis`` the damping reading; ``step_multiple`` times the default step; ``absorber``
+    None, ``"pbmva"`` or ``"tmd"``; ``point`` (rpm, N m) or the model's operating point;
     ``method`` the integrator (generalized-alpha, the default, or an explicit one).
     """
-    plant = PLANT.replace(add={None: (), "pbmva": PBMVA, "tmd": (TMD,)}[absorber])
+    model = MODELS[basis]
+    plant = model.drivetrain.replace(add={None: (), "pbmva": PBMVA, "tmd": (TMD,)}[absorber])
+    op = model.operating_point
+    if point is not None:
+        op = dataclasses.replace(op, speed=point[0] * RPM, load_torque=point[1])
     step = None
     if step_multiple != 1:
-        step = step_multiple * _nominal_case(1, absorber, op)[2].settings["step_s"]
-    r = nominal(plant, op, CTRL, SolverSettings(step=step, method=method), end_time=END_TIME)
-    k = r.in_window()
-    return r.contact_force[r.mesh.name][k], _reference_nominal(r, r.time[k])["force"], r
+        step = step_multiple * _nominal_case(basis, 1, absorber, point).run.settings["step_s"]
+    # off the nominal point the scenario's own end time: two revolutions at 700 rpm take longer
+    end_time = END_TIME if point is None else None
+    r = nominal(plant, op, model.controller, SolverSettings(step=step, method=method), end_time=end_time)
+    params = _reference_params(basis, absorber, point)
+    times = r.time[r.in_window()]
+    fine = np.arange(times[0], times[-1], 5e-7)
+    return Case(r.contact_force[r.mesh.name][r.in_window()], _reference_nominal(r, params, absorber, times)["force"],
+                float(np.ptp(_reference_nominal(r, params, absorber, fine)["force"])), r, params)
 
 
-def _p2p_error(case):
-    f, f_ref, _ = case
-    return np.ptp(f) / np.ptp(f_ref) - 1.0
+def _p2p_error(case: Case, key: str = "contact_force_p2p_N") -> float:
+    """exudyn's reported p2p (with the forces at the jumps; ``key`` of ``metrics()``) against the
+    reference's continuous one [-]."""
+    return case.run.metrics()[key] / case.continuous_p2p - 1.0
 
 
 JUMP_GUARD = 2e-3
-"""Mesh cycles around each stiffness jump left out of pointwise comparisons: the force jumps
-there, so a sample that the two solutions place 1e-3 cycle apart (their phase agreement)
-can fall on different sides of it. It also covers the simulator's 1e-5-cycle ramps."""
+"""Mesh cycles beyond each simulated stiffness ramp left out of pointwise comparisons: the
+force jumps there, so a sample that the two solutions place 1e-3 cycle apart (their phase
+agreement) can fall on different sides of it."""
 
 
-def _away_from_jumps(r):
-    """Window samples farther than :data:`JUMP_GUARD` from a stiffness jump."""
-    p = r.mesh
-    s = np.mod(p.driver_teeth * r.angles[p.driver_shaft][r.in_window()] / (2 * np.pi), 1.0)
-    assert JUMP_GUARD > STIFFNESS_TRANSITION
-    near = (np.abs(s - (p.contact_ratio - 1.0)) < JUMP_GUARD) | (s < JUMP_GUARD) | (s > 1.0 - JUMP_GUARD)
+def _away_from_jumps(fast_angle, params, transition):
+    """Samples outside the simulator's ramps (``transition`` wide [mesh cycles], centred on the
+    reference's jumps) and farther than :data:`JUMP_GUARD` from them; the reference's mesh numbers."""
+    s = np.mod(params["z_a"] * fast_angle / (2 * np.pi), 1.0)
+    guard = 0.5 * transition + JUMP_GUARD
+    near = (np.abs(s - (params["eps"] - 1.0)) < guard) | (s < guard) | (s > 1.0 - guard)
     return ~near
 
 
-def _assert_agrees(case):
-    """p2p within 2 %, and the whole waveform within 2 % of the p2p (pointwise at the same
-    mesh phases away from the jumps: a wrong damping or phase can keep the p2p)."""
-    f, f_ref, r = case
+def _assert_agrees(case: Case):
+    """The reference's own controller gains; p2p within 2 %, and the waveform within 1 % of
+    the p2p (pointwise at the same mesh phases away from the jumps: a wrong damping or
+    phase can keep the p2p). Measured: see the module docstring."""
+    r, params = case.run, case.params
+    assert r.settings["kp_Nms_per_rad"] == pytest.approx(params["kp"], rel=1e-9)
+    assert r.settings["ki_Nm_per_rad"] == pytest.approx(params["ki"], rel=1e-9)
     assert abs(_p2p_error(case)) < 0.02
-    keep = _away_from_jumps(r)
-    assert keep.mean() > 0.98
-    assert np.max(np.abs(f - f_ref)[keep]) < 0.02 * np.ptp(f_ref)
+    keep = _away_from_jumps(r.angles[r.mesh.driver_shaft][r.in_window()], params, r.mesh.transition)
+    assert keep.mean() > 0.9
+    assert np.max(np.abs(case.force - case.reference)[keep]) < 0.01 * np.ptp(case.reference)
 
 
-def test_nominal_point_agrees_with_reference():
-    case = _nominal_case()
+@pytest.mark.parametrize("basis", BASES)
+def test_nominal_point_agrees_with_reference(basis):
+    case = _nominal_case(basis)
     _assert_agrees(case)
-    f, _, r = case
+    r, params = case.run, case.params
+    # the model file runs the reference's operating point (Table 2)
+    assert r.settings["speed_rpm"] * RPM == pytest.approx(params["omega_ref"], rel=1e-12)
+    assert r.settings["load_torque_Nm"] == pytest.approx(params["load_torque"], rel=1e-12)
     # The mean compares to the reference's time average (fine samples): exudyn's samples
     # average F exactly by its discrete momentum balance, while samples of the continuous
     # solution at a fixed phase of each mesh cycle are biased by the two stiffness jumps
-    # per cycle (~0.15 % at 10 us).
+    # per cycle.
     t0, t1 = r.window
-    fine = _reference_nominal(r, np.arange(t0, t1, 1e-6))["force"]
-    assert f.mean() == pytest.approx(fine.mean(), rel=1e-3)
+    fine = _reference_nominal(r, params, None, np.arange(t0, t1, 1e-6))["force"]
+    assert case.force.mean() == pytest.approx(fine.mean(), rel=MEAN_TOLERANCE)
 
 
-def test_p2p_error_shrinks_with_the_step():
-    """4, 2 and 1 times the default step (4e-5, 2e-5, 1e-5 s at the time of writing)."""
-    errors = [abs(_p2p_error(_nominal_case(multiple))) for multiple in (4, 2, 1)]
+RAMP_ISSUE = pytest.mark.xfail(strict=True, reason=(
+    "package: with the shafts damping the force peak sits at the stiffness jump, and the jumps simulated as ramps "
+    "SolverSettings.ramp_steps = 2 steps wide cut it: the reported p2p is -1.41 % (TMD -1.10 %) of the continuous "
+    "one at the default step, first order in the step (-0.69 % at half the step, +0.47 % with ramp_steps 0.001)"))
+"""Known failure of the package, measured; strict, so that a fix shows as XPASS."""
+
+
+@pytest.mark.parametrize("basis", [BASES[0], pytest.param(BASES[1], marks=RAMP_ISSUE)])
+def test_p2p_error_shrinks_with_the_step(basis):
+    """4, 2 and 1 times the default step: the reported p2p converges to the continuous one
+    and is within 1 % at the default step."""
+    errors = [abs(_p2p_error(_nominal_case(basis, multiple))) for multiple in (4, 2, 1)]
     assert errors[0] > errors[1] > errors[2]
     assert errors[2] < 0.01
 
 
-@pytest.mark.parametrize("absorber", ["pbmva", "tmd"])
-def test_absorbers_agree_with_reference(absorber):
-    case = _nominal_case(absorber=absorber)
-    _assert_agrees(case)
-    # the absorber changes the ripple by far more than the tolerance, so a simulator that
-    # dropped it would fail
-    change = np.ptp(case[1]) / np.ptp(_nominal_case()[1]) - 1.0
-    assert abs(change) > 0.1
-
-
-def test_other_speed_and_load_agree_with_reference():
-    op = dataclasses.replace(OP, speed=700 * RPM, load_torque=9e3)
-    case = _nominal_case(op=op)
-    _assert_agrees(case)
-
-
-def test_runup_envelope_agrees_with_reference():
-    """Ideal speed source, 0 to 1250 rpm in 1.5 s: max and min of F per 50 rpm bin.
-
-    Both start at rest in static deflection with the driver at angle 0 and
-    theta_slow(0) = -delta0/rb_b, so the same times are the same mesh phases.
-    """
-    settings = RunupSettings(end_speed=1250 * RPM, ramp_time=1.5)
-    r = runup(PLANT, OP, settings)
-    args, _, j_b = _mesh_arguments(r)
-    ref = simulate_runup(**args, J_b=j_b, omega_end=settings.end_speed, t_ramp=settings.ramp_time,
-                         t_end=r.time[-1], t_eval=r.time, **REFERENCE)
-    assert r.speeds["fast"] == pytest.approx(ref["omega_a"], abs=1e-6 * settings.end_speed)
-    f, f_ref = r.contact_force[r.mesh.name], ref["force"]
-    rpm = r.speeds["fast"] / RPM
-    edges = np.arange(100.0, 1250.0 + 1e-9, 50.0)
-    worst = 0.0
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        k = (rpm >= lo) & (rpm < hi)
-        scale = f_ref[k].mean()
-        worst = max(worst, abs(f[k].max() - f_ref[k].max()) / scale, abs(f[k].min() - f_ref[k].min()) / scale)
-    assert worst < 0.02
-
-
-def _continuous_p2p(r):
-    """p2p of the reference sampled every 0.5 us over the window of run ``r``."""
-    k = r.in_window()
-    return np.ptp(_reference_nominal(r, np.arange(r.time[k][0], r.time[k][-1], 5e-7))["force"])
-
-
-def test_p2p_with_the_switch_instants_approaches_the_continuous_peak():
-    """metrics() adds the force at the ends of each stiffness ramp to the samples. With
-    generalized-alpha, whose samples undershoot the peak after a jump, that p2p is within
-    1.5 % of the reference sampled every 0.5 us, closer than the plain samples, and
-    converges as the step shrinks."""
-    errors = []
+@pytest.mark.parametrize("basis", BASES)
+def test_forces_at_the_jumps_bring_the_p2p_closer_than_the_samples(basis):
+    """metrics() adds the force on both sides of each stiffness jump to the samples, whose
+    extremes the simulated ramps cut."""
     for multiple in (2, 1):
-        r = _nominal_case(multiple, method="generalized_alpha")[2]
-        continuous = _continuous_p2p(r)
-        m = r.metrics()
-        errors.append(abs(m["contact_force_p2p_N"] / continuous - 1.0))
-        assert errors[-1] < abs(m["contact_force_p2p_sampled_N"] / continuous - 1.0)
-    assert errors[1] < errors[0]
-    assert errors[1] < 0.015
+        case = _nominal_case(basis, multiple)
+        assert abs(_p2p_error(case)) < abs(_p2p_error(case, "contact_force_p2p_sampled_N"))
 
 
-@pytest.mark.parametrize("absorber", [None, "pbmva", "tmd"])
-def test_default_integrator_reaches_one_percent_of_the_continuous_p2p(absorber):
-    """The default (generalized-alpha, 280 steps a mesh-mode period) against the continuous
-    peak-to-peak: within 1 %, and the explicit midpoint rule at the same step within 1 % too."""
+@pytest.mark.parametrize("basis", BASES)
+@pytest.mark.parametrize("absorber", ["pbmva", "tmd"])
+def test_absorbers_agree_with_reference(basis, absorber):
+    case = _nominal_case(basis, absorber=absorber)
+    _assert_agrees(case)
+    # the absorber changes the waveform by far more than the tolerance (measured: 56-104 %
+    # of the p2p), so a simulator that dropped it would fail
+    r = case.run
+    bare = _reference_nominal(r, _reference_params(basis), None, r.time[r.in_window()])["force"]
+    assert np.max(np.abs(case.reference - bare)) > 0.3 * np.ptp(case.reference)
+
+
+@pytest.mark.parametrize("basis", BASES)
+def test_other_speed_and_load_agree_with_reference(basis):
+    _assert_agrees(_nominal_case(basis, point=OTHER_POINT))
+
+
+@pytest.mark.parametrize("basis", BASES)
+def test_runup_envelope_agrees_with_reference(basis):
+    """Ideal speed source, 0 to 1250 rpm in 1.5 s: max and min of F per 50 rpm bin within 2 %
+    of the bin's mean force, and the waveform within 2 % of each 200 rpm bin's p2p away
+    from the jumps. Both start at rest in static deflection from exudyn's start angle of
+    the fast shaft, so the same times are the same mesh phases. The extremes sit at the
+    jumps: exudyn's include its forces on both sides of each jump, the reference's its
+    values just before and after the instants it crosses them."""
+    model = MODELS[basis]
+    settings = RunupSettings(end_speed=1250 * RPM, ramp_time=1.5)
+    r = runup(model.drivetrain, model.operating_point, settings)
+    params = _reference_params(basis)
+    drive = dict(omega_end=settings.end_speed, t_ramp=settings.ramp_time, t_end=r.time[-1],
+                 theta_a0=r.angles["fast"][0])
+    jumps = stiffness_jump_times(z_a=params["z_a"], eps=params["eps"], **drive)
+    times = np.concatenate([r.time, jumps - 1e-9, jumps + 1e-9])
+    order = np.argsort(times)
+    ref = simulate_runup(**runup_params(params), **drive, t_eval=times[order], **REFERENCE)
+    # back to the order of ``times``: exudyn's samples first
+    f_ref, w_ref = (ref[key][np.argsort(order)] for key in ("force", "omega_a"))
+    rpm_ref = w_ref / RPM
+    assert r.speeds["fast"] == pytest.approx(w_ref[:r.time.size], abs=1e-6 * settings.end_speed)
+    f, q, w = r.contact_force[r.mesh.name], r.angles, r.speeds
+    rpm = w["fast"] / RPM
+    worst = 0.0
+    for lo in np.arange(100.0, 1250.0, 50.0):
+        k, k_ref = ((x >= lo) & (x < lo + 50.0) for x in (rpm, rpm_ref))
+        ours = np.concatenate([f[k], r.mesh.switch_forces(q["fast"][k], q["slow"][k], w["fast"][k], w["slow"][k])])
+        theirs = f_ref[k_ref]
+        worst = max(worst, max(abs(ours.max() - theirs.max()), abs(ours.min() - theirs.min())) / theirs.mean())
+    assert worst < 0.02
+    keep = _away_from_jumps(q["fast"], params, r.mesh.transition)
+    sampled = f_ref[:r.time.size]
+    for lo in np.arange(100.0, 1250.0, 200.0):
+        k = (rpm >= lo) & (rpm < lo + 200.0)
+        assert np.max(np.abs(f - sampled)[k & keep]) < 0.02 * np.ptp(sampled[k])
+
+
+@pytest.mark.parametrize("basis,absorber", [
+    ("gear_pair", None), ("gear_pair", "pbmva"), ("gear_pair", "tmd"), pytest.param("shafts", None, marks=RAMP_ISSUE),
+    ("shafts", "pbmva"), pytest.param("shafts", "tmd", marks=RAMP_ISSUE)])
+def test_default_integrator_reaches_one_percent_of_the_continuous_p2p(basis, absorber):
+    """The default (generalized-alpha) against the continuous peak-to-peak: within 1 %, and
+    the explicit midpoint rule at the same step within 1 % too."""
     for method in ("generalized_alpha", "explicit_midpoint"):
-        r = _nominal_case(absorber=absorber, method=method)[2]
-        assert r.metrics()["contact_force_p2p_N"] == pytest.approx(_continuous_p2p(r), rel=0.01)
+        assert abs(_p2p_error(_nominal_case(basis, absorber=absorber, method=method))) < 0.01

@@ -1,36 +1,55 @@
-"""Physics checks of the independent scipy reference model (tests/scipy_reference.py).
+"""Checks of the independent scipy reference model (tests/scipy_model).
 
-Each test checks a physical property that a wrong equation would break (frequency of the
-mesh mode, damping ratio, static deflection, momentum and power balance, tooth separation),
-not just the code's own arithmetic.
+The hand formulas are pinned to numbers checked by hand (DESIGN-NOTES sec. 1-4), and the
+package's resolved mesh numbers must equal them, so a wrong tooth count, module or
+convention in the package fails here. Each simulation test checks a physical property that
+a wrong equation would break (frequency of the mesh mode, damping ratio, static deflection,
+momentum and power balance, tooth separation), not just the code's own arithmetic.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
+from pbmva_exudyn import components as c
+from pbmva_exudyn.gear_pair import resolve_meshes
+from pbmva_exudyn.iso6336 import theoretical_single_stiffness as package_single_stiffness
+from pbmva_exudyn.model_file import load_model
+
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from scipy_reference import (  # noqa: E402
+from scipy_model import (  # noqa: E402
     equivalent_mass,
+    gear_pair_params,
     mesh_damping,
+    runup_params,
     simulate_nominal,
     simulate_runup,
     stiffness_factor,
     wind_turbine_params,
 )
+from scipy_model import gear_formulas as g  # noqa: E402
 
 WT = wind_turbine_params()                 # wind-turbine nominal case, 1000 rpm, 15 kNm
+# zeta 0.707 on the whole drivetrain's mesh mode: six times the default damping, so the
+# transient after each stiffness jump dies out within a few ms (tests of steady behaviour)
+WT_SHAFTS = wind_turbine_params(damping_basis="shafts")
 M_EQ = equivalent_mass(WT["J_a"], WT["J_b"], WT["rb_a"], WT["rb_b"])
 F0 = WT["load_torque"] / WT["rb_b"]
 T_REV = 2.0 * math.pi / WT["omega_ref"]    # one fast-shaft revolution at 1000 rpm
 WIN = (0.18, 0.18 + 2 * T_REV)             # two whole revolutions after the transient
 DT = 1e-6
+MODELS = Path(__file__).parent.parent / "models"
+REFERENCE_PAIR = gear_pair_params(teeth=(50, 50), module=3e-3, face_width=0.020, zeta=0.08, load_torque=100.0,
+                                  speed_rpm=1000.0)
+"""Table 2, left column (no inertia besides the blanks, so both damping bases agree)."""
 
 
 def window(r, t0, t1):
@@ -40,6 +59,65 @@ def window(r, t0, t1):
 @pytest.fixture(scope="module")
 def nominal():
     return simulate_nominal(**WT, t_end=0.3, t_eval=np.linspace(0.0, 0.3, 300001))
+
+
+# ---------------------------------------------------------------------------------------
+# hand formulas: pinned to the numbers of DESIGN-NOTES sec. 1-4, and the package must agree
+# ---------------------------------------------------------------------------------------
+def test_reference_pair_gives_the_papers_stiffness_and_contact_ratio():
+    assert REFERENCE_PAIR["eps"] == pytest.approx(1.7547, abs=5e-5)
+    assert REFERENCE_PAIR["k_ave"] / g.N_PER_UM == pytest.approx(451.47, abs=5e-3)      # N/um
+    assert g.theoretical_single_stiffness(50, 50) == pytest.approx(18.0185, abs=5e-5)    # N/(mm um)
+    assert g.blank_inertia(50, 3e-3, 0.020) == pytest.approx(7.7e-3, rel=1e-2)          # Table 2 rounds
+
+
+def test_wind_turbine_hand_numbers():
+    assert WT["eps"] == pytest.approx(1.7415, abs=5e-5)
+    assert WT["rb_a"] == pytest.approx(0.1 * math.cos(math.radians(20)), rel=1e-12)
+    blanks = g.blank_inertia(120, 8e-3, 0.020), g.blank_inertia(25, 8e-3, 0.020)
+    assert blanks == (pytest.approx(12.84, abs=5e-3), pytest.approx(0.0242, abs=5e-5))
+    assert (WT["J_a"], WT["J_b"]) == (pytest.approx(1.0242, abs=5e-5), pytest.approx(97.84, abs=5e-3))
+    # m_eq of the two blanks (default damping basis) and of the two whole shafts
+    assert equivalent_mass(blanks[1], blanks[0], WT["rb_a"], WT["rb_b"]) == pytest.approx(2.6255, abs=5e-5)
+    assert M_EQ == pytest.approx(93.45, abs=5e-3)
+    assert WT["c_mesh"] == pytest.approx(48485, abs=0.5)
+    assert WT_SHAFTS["c_mesh"] == pytest.approx(289257, abs=0.5)
+    assert WT["c_mesh"] / (2 * math.sqrt(WT["k_ave"] * M_EQ)) == pytest.approx(0.1185, abs=5e-5)
+    # PI gains, 2 Hz, zeta_c 1, on J_sys = 1.0242 + 97.84 (25/120)^2 = 5.2708 kg m^2
+    assert (WT["kp"], WT["ki"]) == (pytest.approx(132.47, abs=5e-3), pytest.approx(832.33, abs=5e-3))
+
+
+@settings(max_examples=50, deadline=None)
+@given(z1=st.integers(12, 150), extra=st.integers(1, 100), x1=st.floats(-0.5, 0.8), x2=st.floats(-0.5, 0.8))
+def test_single_stiffness_with_profile_shift_agrees_with_the_package(z1, extra, x1, x2):
+    # extra >= 1: with equal teeth, which gear is the pinion (and keeps x1) is a naming choice
+    mine = g.theoretical_single_stiffness(z1, z1 + extra, x1, x2)
+    assert package_single_stiffness(z1, z1 + extra, x1, x2) == pytest.approx(mine, rel=1e-12)
+    assert package_single_stiffness(z1 + extra, z1, x2, x1) == pytest.approx(mine, rel=1e-12)
+
+
+PACKAGE_CASES = {"wind_turbine": WT, "wind_turbine_shaft_damping": WT_SHAFTS, "reference_gear_pair": REFERENCE_PAIR}
+RESOLVED = {"k_ave": "k_ave", "contact_ratio": "eps", "driver_radius": "rb_a", "driven_radius": "rb_b",
+            "damping": "c_mesh", "driver_teeth": "z_a"}
+"""``MeshParameters`` attribute of the package -> key of the reference's parameters."""
+
+
+def _worst_mismatch(drivetrain, params):
+    """Largest relative difference between the package's resolved mesh and the reference's numbers."""
+    mesh = resolve_meshes(drivetrain)[0]
+    return max(abs(getattr(mesh, name) / params[key] - 1.0) for name, key in RESOLVED.items())
+
+
+@pytest.mark.parametrize("model", PACKAGE_CASES)
+def test_package_resolves_the_hand_numbers(model):
+    assert _worst_mismatch(load_model(MODELS / f"{model}.toml").drivetrain, PACKAGE_CASES[model]) < 1e-9
+
+
+def test_a_wrong_tooth_count_in_the_package_fails_the_comparison():
+    dt = load_model(MODELS / "wind_turbine.toml").drivetrain
+    gears = [dataclasses.replace(e, geometry=dataclasses.replace(e.geometry, teeth=26)) if e.name == "pinion" else e
+             for e in dt.of_type(c.Gear)]
+    assert _worst_mismatch(dt.replace(add=gears, remove_types=(c.Gear,)), WT) > 1e-3
 
 
 # ---------------------------------------------------------------------------------------
@@ -101,9 +179,7 @@ def test_mesh_damping_gives_the_requested_damping_ratio():
 def test_static_deflection_at_rest_and_quasi_static_runup():
     """At rest the deflection is F0/K_m; during a very slow ramp it follows F/K_m(s)."""
     w_end, t_ramp = 1.0, 2.0            # 1 rad/s: mesh frequency <= 4 Hz << mesh mode
-    kw = dict(J_b=WT["J_b"], rb_a=WT["rb_a"], rb_b=WT["rb_b"], z_a=WT["z_a"], eps=WT["eps"],
-              k_ave=WT["k_ave"], c_mesh=WT["c_mesh"], omega_end=w_end, t_ramp=t_ramp,
-              load_torque=WT["load_torque"], t_end=t_ramp)
+    kw = dict(runup_params(WT_SHAFTS), omega_end=w_end, t_ramp=t_ramp, t_end=t_ramp)
     r = simulate_runup(**kw, t_eval=np.arange(0.0, t_ramp, 1e-4))
     kn0 = stiffness_factor(0.0, WT["eps"])
     assert r["delta"][0] == pytest.approx(F0 / (WT["k_ave"] * kn0), rel=1e-12)
@@ -112,7 +188,7 @@ def test_static_deflection_at_rest_and_quasi_static_runup():
     # quasi-static: force carries the load plus the inertia of the slowly accelerated shaft b
     alpha_b = w_end / t_ramp * WT["rb_a"] / WT["rb_b"]
     F_qs = (WT["load_torque"] + WT["J_b"] * alpha_b) / WT["rb_b"]
-    # away from the stiffness jumps (their transients decay within ~10 ms)
+    # away from the stiffness jumps (their transients decay within ~10 ms with this damping)
     cyc = WT["z_a"] * r["theta_a"] / (2 * math.pi)
     th_jumps = np.concatenate([np.arange(0, 5) + 0.0, np.arange(0, 5) + WT["eps"] - 1.0]) * 2 * math.pi / WT["z_a"]
     t_jumps = np.sqrt(2 * th_jumps / (w_end / t_ramp))
@@ -154,9 +230,7 @@ def test_nominal_force_is_periodic_with_the_mesh_period(nominal):
 
 def test_runup_mean_force_after_ramp():
     w_end = 600 * 2 * math.pi / 60
-    r = simulate_runup(J_b=WT["J_b"], rb_a=WT["rb_a"], rb_b=WT["rb_b"], z_a=WT["z_a"], eps=WT["eps"],
-                       k_ave=WT["k_ave"], c_mesh=WT["c_mesh"], omega_end=w_end, t_ramp=0.2,
-                       load_torque=WT["load_torque"], t_end=0.3, t_eval=np.arange(0.0, 0.3, 1e-6))
+    r = simulate_runup(**runup_params(WT), omega_end=w_end, t_ramp=0.2, t_end=0.3, t_eval=np.arange(0.0, 0.3, 1e-6))
     assert np.all(np.diff(r["t"]) > 0)
     np.testing.assert_allclose(np.diff(r["omega_a"])[r["t"][1:] < 0.2].mean() / 1e-6, w_end / 0.2, rtol=1e-6)
     t_mesh = 2 * math.pi / (WT["z_a"] * w_end)
@@ -217,7 +291,7 @@ def test_power_balance_nominal(nominal):
 def test_power_balance_with_tmd_and_magnetic_springs():
     tmd = (0.9378, 4.638e6, 990.0)
     springs = [(1000.0, 25, 0.5), (300.0, 50, 1.0)]
-    r = simulate_nominal(**WT, t_end=0.3, t_eval=np.arange(WIN[0] - 1e-3, 0.3 - DT / 2, DT), tmd=tmd,
+    r = simulate_nominal(**wind_turbine_params(tmd=tmd), t_end=0.3, t_eval=np.arange(WIN[0] - 1e-3, 0.3 - DT / 2, DT),
                          springs=springs)
     e = _power_balance(r, WT, *WIN, tmd=tmd)
     assert e["lhs"] == pytest.approx(e["W_diss"], rel=1e-2)
@@ -237,14 +311,17 @@ def test_light_load_homogeneity_and_separation(nominal):
     the load: the force ripple scales with the load and light load alone does NOT separate
     the teeth.  A magnetic spring sized for the nominal load (order 25, 1 kNm) is such an
     excitation: at 500 Nm near the mesh resonance (835 rpm) the teeth separate (F == 0) for
-    part of every revolution, while at the nominal load they stay in contact."""
+    part of every revolution, while at the nominal load they stay in contact. With the heavy
+    damping of ``WT_SHAFTS``: with the default one the teeth are apart ~85 % of the time and
+    the motion does not settle into a periodic one (the mean force over two revolutions
+    still wanders by 1-4 % after 1 s)."""
     w = 835 * 2 * math.pi / 60
     t_rev = 2 * math.pi / w
     win = (0.15, 0.15 + 2 * t_rev)
     te = np.arange(win[0] - 1e-3, win[1] + 1e-3, DT)
-    light = dict(WT, omega_ref=w, load_torque=500.0)
+    light = dict(WT_SHAFTS, omega_ref=w, load_torque=500.0)
     ratios = []
-    for p in (dict(WT, omega_ref=w), light):
+    for p in (dict(WT_SHAFTS, omega_ref=w), light):
         r = simulate_nominal(**p, t_end=win[1] + 1e-3, t_eval=te)
         F = r["force"][window(r, *win)]
         assert F.min() > 0
@@ -261,15 +338,15 @@ def test_light_load_homogeneity_and_separation(nominal):
     # momentum of shaft b: the mean force still carries the load over whole revolutions
     assert F.mean() == pytest.approx(500.0 / WT["rb_b"], rel=1e-2)
     # nominal load with the same spring, and the nominal case without it: always in contact
-    rn = simulate_nominal(**dict(WT, omega_ref=w), t_end=win[1] + 1e-3, t_eval=te, springs=spring)
+    rn = simulate_nominal(**dict(WT_SHAFTS, omega_ref=w), t_end=win[1] + 1e-3, t_eval=te, springs=spring)
     assert rn["force"][window(rn, *win)].min() > 0
     assert nominal["force"][window(nominal, *WIN)].min() > 0
 
 
 # ---------------------------------------------------------------------------------------
-# the tolerances documented in the module docstring
+# the tolerances documented in the docstring of tests/scipy_reference.py
 # ---------------------------------------------------------------------------------------
-@pytest.mark.parametrize("method,rtol", [("RK45", 1e-5), ("LSODA", 1e-4)])
+@pytest.mark.parametrize("method,rtol", [("RK45", 5e-5), ("DOP853", 1e-4), ("LSODA", 1e-3), ("LSODA", 1e-4)])
 def test_documented_tolerances_reach_one_percent_on_p2p(nominal, method, rtol):
     te = nominal["t"][window(nominal, *WIN)]
     ref = nominal["force"][window(nominal, *WIN)]
