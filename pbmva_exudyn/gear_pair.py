@@ -133,29 +133,48 @@ class MeshParameters:
         force = kit.max(kit.real(0.0), self.stiffness(theta_a, kit.mesh_ops) * delta + self.damping * rate)
         return kit.where(delta > 0.0, force, kit.real(0.0)) if self.backlash else force
 
-    def switch_forces(self, theta_a, theta_b, omega_a, omega_b) -> np.ndarray:
+    def switch_forces(self, time, theta_a, theta_b, omega_a, omega_b) -> np.ndarray:
         """Contact force on both sides of every stiffness jump between the samples [N].
 
         K_m jumps where one and two tooth pairs alternate, so the force jumps there and its
-        extremes sit at the jumps, between time steps. The states are smooth, so they are
-        interpolated linearly to the instant the mesh position crosses the jump and the
-        force of the paper's exact jump is evaluated just before and just after it (the
-        simulated ramp, centred on the jump, keeps the states right to the second order).
-        Peak-to-peak values then converge with the integration error instead of with where
-        the samples fall.
+        extremes sit at the jumps, between time steps. The force of the paper's exact jump
+        is evaluated just before and just after each jump instant, at the states there. The
+        simulation ramps the stiffness over ``transition`` around the jump, which keeps the
+        states after it right to the second order but not the speeds inside it (they bend
+        with the ramped acceleration, a first-order error of ``c d(delta)/dt`` that was 1.4 %
+        of the p2p with the drivetrain-wide damping): so the states at the jump come from
+        the last two samples before the ramp, extrapolated with their acceleration. The
+        p2p then converges with the integration error instead of with where samples fall.
         """
         if self.constant_stiffness:
             return np.empty(0)
         exact = dataclasses.replace(self, transition=0.0)
-        position = self.driver_teeth * np.asarray(theta_a) / (2.0 * math.pi)
-        states = [np.asarray(x) for x in (theta_a, theta_b, omega_a, omega_b)]
+        time = np.asarray(time, dtype=float)
+        position = self.driver_teeth * np.asarray(theta_a, dtype=float) / (2.0 * math.pi)
+        angles = [np.asarray(x, dtype=float) for x in (theta_a, theta_b)]
+        speeds = [np.asarray(x, dtype=float) for x in (omega_a, omega_b)]
         forces = []
         for end in (self.contact_ratio - 1.0, 1.0):
-            for at in (end - 1e-9, end + 1e-9):
-                cycle = np.floor(position - at)
-                i = np.nonzero(cycle[1:] != cycle[:-1])[0]
-                w = (cycle[i + 1] + at - position[i]) / (position[i + 1] - position[i])
-                forces.append(exact.contact_force(*(x[i] + w * (x[i + 1] - x[i]) for x in states)))
+            cycle = np.floor(position - end)
+            i = np.nonzero(cycle[1:] != cycle[:-1])[0]
+            jump = cycle[i + 1] + end
+            at = time[i] + (jump - position[i]) / (position[i + 1] - position[i]) * (time[i + 1] - time[i])
+            # the last sample before the ramp starts, and one before it for the acceleration
+            j = np.minimum(np.searchsorted(position, jump - 0.5 * self.transition, side="right") - 1, i)
+            keep = j >= 1
+            j, jump, at = j[keep], jump[keep], at[keep]
+            dt = at - time[j]
+            states = []
+            for q, w in zip(angles, speeds):
+                acceleration = (w[j] - w[j - 1]) / (time[j] - time[j - 1])
+                states.append((q[j] + w[j] * dt + 0.5 * acceleration * dt**2, w[j] + acceleration * dt))
+            (qa, wa), (qb, wb) = states
+            for side in (-1e-9, 1e-9):
+                # the driver a hair before or after the jump, the driven gear moved with it so
+                # that the deflection stays the extrapolated one
+                mesh_angle = (jump + side) * 2.0 * math.pi / self.driver_teeth
+                driven = qb + (mesh_angle - qa) * self.driver_radius / self.driven_radius
+                forces.append(exact.contact_force(mesh_angle, driven, wa, wb))
         return np.concatenate(forces)
 
 

@@ -151,7 +151,8 @@ class Result:
         p = next(m for m in self.meshes if m.name == (mesh or self.mesh.name))
         k = self.in_window()
         a, b = p.driver_shaft, p.driven_shaft
-        return p.switch_forces(self.angles[a][k], self.angles[b][k], self.speeds[a][k], self.speeds[b][k])
+        return p.switch_forces(self.time[k], self.angles[a][k], self.angles[b][k], self.speeds[a][k],
+                               self.speeds[b][k])
 
     def contact_loss_fraction(self, mesh: str | None = None) -> float:
         """Share of the window with the teeth apart (F = 0) [-]."""

@@ -135,9 +135,10 @@ class SolverSettings:
         jump's impulse to the second order. Measured on the wind-turbine pair (original and
         three Table 3 designs, contact-force p2p against a tenth of the step): with ramps of
         1e-5 cycles the error scatters from -0.2 to +1.5 % at 280 steps a mesh-mode period
-        and 0.4-0.8 % remain at 560; with ramps 2 steps wide it is -0.04 to -0.12 % at 280
-        and -0.10 to -0.27 % at 140, falling smoothly with the step. The ramp changes the
-        p2p's limit at a vanishing step by less than 0.05 %. In a run-up the width is fixed
+        and 0.4-0.8 % remain at 560; with ramps 2 steps wide it stays within 0.16 % at 140,
+        falling smoothly with the step. The ramp changes the p2p's limit at a vanishing step
+        by less than 0.05 %. The forces at the jumps are read with the exact jump from the
+        states before the ramp (``MeshParameters.switch_forces``). In a run-up the width is fixed
         at the top speed, so at a tenth of it a ramp lasts 20 steps (0.2 ms on the wind
         turbine, 7 % of the mesh mode's period).
     """

@@ -162,7 +162,8 @@ def section_tmd(ctx: StudyContext):
         f"K_TMD from J_TMD = {s['J_tmd_kg_m2']:g} kg m^2 matches the paper within "
         f"{100 * abs(s['k_tmd_Nm_per_rad'] / paper['k_tmd_Nm_per_rad'] - 1):.2f} %. The paper's damping "
         f"{paper['c_tmd_Nms_per_rad']:g} Nms/rad matches Den Hartog's optimum only for a mass ratio of "
-        f"{paper['mu_matching_damping']:.3f} instead of {s['mu']:.3f}; the study runs both (tmd, tmd_paper).")
+        f"{paper['mu_matching_damping']:.3f} instead of {s['mu']:.3f}; the study runs both (tmd, tmd_paper). The "
+        "tuning uses inertias only, so the reading of the mesh damping does not change it.")
 
 
 SECTIONS = [section_stiffness, section_fig5_runup, section_nominal, section_table3, section_tmd,

@@ -33,6 +33,7 @@ from . import comparison_plots as cplots
 from . import scenarios
 from .absorbers import DEN_HARTOG, tmd_for_model
 from .components import GearMesh, MagneticSpring
+from .gear_pair import resolve_meshes
 from .design_study import resonance_speed_rpm
 from .modal import linear_modes
 from .plots import plot_comparison, save_figure
@@ -173,7 +174,7 @@ def section_validation_resonance(ctx):
     ctx.report.table(["quantity", "original", "pbmva", "change [%]"],
                      [[label, _fmt(a), _fmt(b), f"{100 * (b / a - 1):+.1f}"] for label, (a, b) in values.items()])
     force, torque, accel = (values[q[0]] for q in quantities[:3])
-    zeta = model.drivetrain.of_type(GearMesh)[0].damping_ratio
+    mesh = resolve_meshes(model.drivetrain)[0]
     both = force[1] < force[0] and accel[1] < accel[0]
     ctx.report.paragraph(
         "The first mesh order meets the mesh mode (undamped natural frequency of the linear model) at "
@@ -182,7 +183,8 @@ def section_validation_resonance(ctx):
         f"torque p2p by {100 * (torque[1] / torque[0] - 1):+.1f} % and the drive shaft's angular acceleration p2p by "
         f"{100 * (accel[1] / accel[0] - 1):+.1f} %. The paper reports both the acceleration and the transmitted "
         f"force reduced at resonance: {'so do we' if both else 'we do not find both reduced'}. The mesh damping "
-        f"ratio is {zeta:g}: the mode is strongly damped.")
+        f"ratio {model.drivetrain.of_type(GearMesh)[0].damping_ratio:g} of the gear pair is "
+        f"{mesh.effective_damping_ratio:.3f} of the drivetrain's mesh mode: the resonance is sharp.")
     _figure(ctx, "fig8c_validation_resonance.png",
             f"Fig. 8c: contact force and transmitted torque, original vs PBMVA, {speed:.0f} rpm")
 

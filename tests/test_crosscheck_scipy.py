@@ -18,13 +18,11 @@ same mesh phases outside the ramps: for the nominal point exudyn's output times 
 the start offset (see :func:`_reference_nominal`), for the run-up exudyn's times from
 exudyn's start angle. Only that start alignment is read from the exudyn run.
 
-Measured (PI 5 Hz, default step 2.05e-5 s), gear pair / shafts damping: p2p -0.09 / -1.41 %
-(PBMVA -0.22 / -0.07 %, TMD -0.08 / -1.10 %, 700 rpm 9 kNm -0.00 / -1.47 %; explicit
-midpoint +0.02 / -1.41 %), waveform 0.13 / 0.20 % of the p2p (at most 0.27 / 0.48 %), mean
-2.3e-6 / 1.2e-4; p2p at 4, 2, 1 times the step -0.96, -0.28, -0.09 % / -5.5, -2.8, -1.4 %
-(the samples alone -3.3, -1.3, -0.60 % / -17, -9.1, -4.7 %); run-up envelope 0.91 / 1.84 %,
-waveform 0.66 / 0.29 %. The shafts reading misses the 1 % of the reported p2p
-(:data:`RAMP_ISSUE`).
+Measured (PI 5 Hz, default step 2.05e-5 s), gear pair / shafts damping: p2p -0.02 / +0.17 %
+(PBMVA -0.08 / -0.08 %, TMD +0.02 / +0.09 %); p2p at 4, 2, 1 times the step -0.33, -0.12,
+-0.02 % / +3.0, +0.58, +0.17 %. The forces at the jumps come from the states extrapolated from
+before each stiffness ramp (``MeshParameters.switch_forces``): interpolated across the ramp,
+the shafts reading was -1.41 % at the default step.
 """
 
 from __future__ import annotations
@@ -189,14 +187,9 @@ def test_nominal_point_agrees_with_reference(basis):
     assert case.force.mean() == pytest.approx(fine.mean(), rel=MEAN_TOLERANCE)
 
 
-RAMP_ISSUE = pytest.mark.xfail(strict=True, reason=(
-    "package: with the shafts damping the force peak sits at the stiffness jump, and the jumps simulated as ramps "
-    "SolverSettings.ramp_steps = 2 steps wide cut it: the reported p2p is -1.41 % (TMD -1.10 %) of the continuous "
-    "one at the default step, first order in the step (-0.69 % at half the step, +0.47 % with ramp_steps 0.001)"))
-"""Known failure of the package, measured; strict, so that a fix shows as XPASS."""
 
 
-@pytest.mark.parametrize("basis", [BASES[0], pytest.param(BASES[1], marks=RAMP_ISSUE)])
+@pytest.mark.parametrize("basis", BASES)
 def test_p2p_error_shrinks_with_the_step(basis):
     """4, 2 and 1 times the default step: the reported p2p converges to the continuous one
     and is within 1 % at the default step."""
@@ -258,7 +251,8 @@ def test_runup_envelope_agrees_with_reference(basis):
     worst = 0.0
     for lo in np.arange(100.0, 1250.0, 50.0):
         k, k_ref = ((x >= lo) & (x < lo + 50.0) for x in (rpm, rpm_ref))
-        ours = np.concatenate([f[k], r.mesh.switch_forces(q["fast"][k], q["slow"][k], w["fast"][k], w["slow"][k])])
+        jumps = r.mesh.switch_forces(r.time[k], q["fast"][k], q["slow"][k], w["fast"][k], w["slow"][k])
+        ours = np.concatenate([f[k], jumps])
         theirs = f_ref[k_ref]
         worst = max(worst, max(abs(ours.max() - theirs.max()), abs(ours.min() - theirs.min())) / theirs.mean())
     assert worst < 0.02
@@ -270,8 +264,8 @@ def test_runup_envelope_agrees_with_reference(basis):
 
 
 @pytest.mark.parametrize("basis,absorber", [
-    ("gear_pair", None), ("gear_pair", "pbmva"), ("gear_pair", "tmd"), pytest.param("shafts", None, marks=RAMP_ISSUE),
-    ("shafts", "pbmva"), pytest.param("shafts", "tmd", marks=RAMP_ISSUE)])
+    ("gear_pair", None), ("gear_pair", "pbmva"), ("gear_pair", "tmd"), ("shafts", None),
+    ("shafts", "pbmva"), ("shafts", "tmd")])
 def test_default_integrator_reaches_one_percent_of_the_continuous_p2p(basis, absorber):
     """The default (generalized-alpha) against the continuous peak-to-peak: within 1 %, and
     the explicit midpoint rule at the same step within 1 % too."""
