@@ -26,10 +26,10 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from pbmva_exudyn import comparison
 from pbmva_exudyn import sweeps
 from pbmva_exudyn.absorbers import PbmvaDesign
 from pbmva_exudyn.model_file import load_model
+from pbmva_exudyn.runup import runup_analysis
 from pbmva_exudyn.settings import RunupSettings
 from pbmva_exudyn.study_comparison import FULL
 from pbmva_exudyn.systems import named_systems
@@ -71,7 +71,7 @@ def main():
     print(f"run-up 0-{runup.end_speed * 60 / (2 * np.pi):.0f} rpm in {runup.ramp_time:g} s, PI-controlled:")
     print(f"  {'system':<13} {'wall [s]':>9} {'solve [s]':>10} {'steps':>8} {'start [rpm]':>12}")
     for name, plant in systems.items():
-        a = comparison.runup_analysis(name, plant, model.operating_point, runup, model.controller)
+        a = runup_analysis(name, plant, model.operating_point, runup, model.controller)
         s = a.settings
         print(f"  {name:<13} {s['wall_time_s']:9.2f} {s['solve_time_s']:10.2f} {s['steps']:8d} "
               f"{s['start_speed_rpm']:12.1f}")

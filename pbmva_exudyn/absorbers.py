@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 from . import components as c
 from .magnetic_spring import DEFAULT_ASPECT_RATIO, MagneticSpringDesign
-from .results import write_json
+from .files import write_json
 from .tmd import den_hartog
 
 DEN_HARTOG = "den_hartog"

@@ -81,7 +81,7 @@ def cmd_stiffness(args):
     """Mesh stiffness of every mesh of a model (ISO 6336-1 average, Cai-Hayashi K_m)."""
     from .gear_pair import resolve_meshes
     from .plots import plot_mesh_stiffness
-    from .results import write_json
+    from .files import write_json
 
     model = _load(args)
     summaries = [p.stiffness_summary() for p in resolve_meshes(model.drivetrain)]
@@ -101,7 +101,7 @@ def cmd_stiffness(args):
 
 
 def _write_result(result, args, extra=None):
-    from .results import write_json
+    from .files import write_json
 
     summary = dict(result.summary(), **(extra or {}))
     if args.json:
@@ -147,7 +147,7 @@ def cmd_simulate(args):
 def cmd_tmd(args):
     """Den Hartog TMD of a model beside the paper's values."""
     from .absorbers import tmd_summary
-    from .results import write_json
+    from .files import write_json
 
     model = _load(args)
     s = tmd_summary(model, speed_rpm=args.speed)
@@ -182,7 +182,7 @@ def cmd_optimize(args):
 
 def cmd_runup(args):
     """Run-up of one system with order analysis and a waterfall."""
-    from .comparison import runup_study
+    from .commands import runup_study
 
     model = _load(args)
     runup_study(model, _plant_with_absorber(model, args), to_rpm=args.to, ramp_time=args.ramp_time,
@@ -192,7 +192,7 @@ def cmd_runup(args):
 
 def cmd_sweep(args):
     """Nominal-scenario sweep over speeds and torques of one system."""
-    from .sweeps import sweep_study
+    from .commands import sweep_study
 
     model = _load(args)
     speeds = [float(v) for v in _number_list(args.speeds, "--speeds")]

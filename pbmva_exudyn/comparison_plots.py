@@ -1,9 +1,6 @@
 """Figures of the absorber comparison (paper Figs. 8, 9): waterfalls on one colour scale,
 order slices, p2p against speed and the speed-torque map. PNG and SVG, axes in kN, rpm, Hz.
 
-Example
--------
->>> check_figure_path("fig9.png")
 """
 
 from __future__ import annotations
@@ -15,11 +12,12 @@ import numpy as np
 
 from typing import TYPE_CHECKING
 
+from .files import check_figure_path
 from .plots import COLOURS, save_figure
 from .waterfall import plot_order_slices
 
 if TYPE_CHECKING:
-    from .comparison import RunupAnalysis
+    from .runup import RunupAnalysis
     from .sweeps import Sweep
 
 LINE_STYLES = {"pbmva_active": "--", "tmd_paper": "-."}
@@ -28,16 +26,7 @@ LINE_STYLES = {"pbmva_active": "--", "tmd_paper": "-."}
 COLOUR_RANGE = 1e-3
 """Lowest colour of the waterfalls relative to the highest (60 dB)."""
 
-_FIGURE_SUFFIXES = ("", ".png", ".svg")
 _FORMATS = (".png", ".svg")
-
-
-
-
-def check_figure_path(path):
-    """Raise ValueError unless ``path`` is None or ends in .png, .svg or nothing (both)."""
-    if path is not None and Path(path).suffix.lower() not in _FIGURE_SUFFIXES:
-        raise ValueError(f"figure {str(path)!r}: must end in .png or .svg (or have no suffix for both)")
 
 
 def _new_figure(size):

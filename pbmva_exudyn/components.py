@@ -1,5 +1,9 @@
 """Drivetrain elements and the :class:`Drivetrain` graph that holds them.
 
+The drives and loads (:mod:`pbmva_exudyn.drives`) and the absorber elements
+(:mod:`pbmva_exudyn.absorber_elements`) live in modules of their own and are named here too,
+so that every element of a description is ``components.X``.
+
 Everything here is a plain, frozen dataclass in SI units: no exudyn inside. A shaft is a
 name; every element that names the same shaft is joined rigidly to it, so a shaft is one
 rotational degree of freedom. A flexible shaft is two shafts joined by a
@@ -18,12 +22,15 @@ Example
 
 from __future__ import annotations
 
+__all__ = ["Inertia", "Gear", "ShaftSpring", "GearMesh", "DAMPING_BASES", "SpeedProfile", "SpeedSource",
+           "SpeedController", "LoadTorque", "MagneticSpring", "ActiveRippleCancellation", "TunedMassDamper",
+           "Element", "Drivetrain"]
+
 import dataclasses
-import math
 from dataclasses import dataclass, field
 
-import numpy as np
-
+from .absorber_elements import ActiveRippleCancellation, MagneticSpring, TunedMassDamper
+from .drives import LoadTorque, SpeedController, SpeedProfile, SpeedSource
 from .geometry import GearGeometry
 
 
@@ -142,242 +149,6 @@ class GearMesh:
 
 DAMPING_BASES = ("gear_pair", "shafts")
 """Readings of the mesh damping ratio, see :class:`GearMesh`."""
-
-
-@dataclass(frozen=True)
-class SpeedProfile:
-    """Piecewise-linear speed against time, held constant after the last point.
-
-    Parameters
-    ----------
-    times : tuple of float
-        Increasing times [s], starting at 0.
-    speeds : tuple of float
-        Speeds at those times [rad/s].
-    """
-
-    times: tuple[float, ...]
-    speeds: tuple[float, ...]
-
-    def __post_init__(self):
-        if len(self.times) != len(self.speeds) or len(self.times) < 1:
-            raise ValueError("speed profile needs as many speeds as times, at least one")
-        if self.times[0] != 0.0 or np.any(np.diff(self.times) <= 0):
-            raise ValueError(f"speed profile times must start at 0 and increase, got {self.times}")
-
-    @classmethod
-    def constant(cls, speed: float) -> SpeedProfile:
-        """A constant speed [rad/s]."""
-        return cls((0.0,), (float(speed),))
-
-    @classmethod
-    def ramp(cls, end_speed: float, ramp_time: float, start_speed: float = 0.0) -> SpeedProfile:
-        """A linear ramp from ``start_speed`` to ``end_speed`` [rad/s] in ``ramp_time`` [s]."""
-        return cls((0.0, float(ramp_time)), (float(start_speed), float(end_speed)))
-
-    def speed(self, t):
-        """Speed at time ``t`` [rad/s]."""
-        return np.interp(t, self.times, self.speeds)
-
-    def angle(self, t):
-        """Angle turned since t = 0 [rad] (exact integral of the piecewise-linear speed)."""
-        t = np.asarray(t, dtype=float)
-        times = np.asarray(self.times + (math.inf,))
-        speeds = np.asarray(self.speeds + (self.speeds[-1],))
-        total = np.zeros_like(t)
-        for i in range(len(self.times)):
-            t0, t1 = times[i], times[i + 1]
-            tau = np.clip(t, t0, t1) - t0
-            slope = 0.0 if math.isinf(t1) else (speeds[i + 1] - speeds[i]) / (t1 - t0)
-            total = total + speeds[i] * tau + 0.5 * slope * tau**2
-        return total
-
-    @property
-    def max_speed(self) -> float:
-        """Highest speed of the profile [rad/s]."""
-        return float(max(self.speeds))
-
-
-@dataclass(frozen=True)
-class SpeedSource:
-    """Ideal speed source: the shaft angle follows the profile exactly (paper Fig. 4)."""
-
-    name: str
-    shaft: str
-    profile: SpeedProfile
-
-
-@dataclass(frozen=True)
-class SpeedController:
-    """PI speed-controlled motor-generator on a shaft (paper Fig. 7).
-
-    Torque ``T = T0 + K_p (w_ref - w) + K_i int (w_ref - w) dt``. The gains come from a
-    target closed-loop bandwidth on the inertia reflected to the shaft unless given:
-    ``K_i = J w_c^2``, ``K_p = 2 zeta_c J w_c``. The drive has no torque limit in this model,
-    so the integrator cannot wind up and no anti-windup is needed.
-
-    Parameters
-    ----------
-    name, shaft : str
-    profile : SpeedProfile
-        Reference speed [rad/s].
-    bandwidth : float
-        Closed-loop bandwidth f_c [Hz]; keep it far below the mesh frequency (a stiff
-        controller acts as a damper and hides the ripple).
-    damping_ratio : float
-        Closed-loop damping ratio [-].
-    kp, ki : float, optional
-        Explicit gains [Nms/rad], [Nm/rad]; override the bandwidth.
-    """
-
-    name: str
-    shaft: str
-    profile: SpeedProfile
-    bandwidth: float = 2.0
-    damping_ratio: float = 1.0
-    kp: float | None = None
-    ki: float | None = None
-
-    def gains(self, reflected_inertia: float) -> tuple[float, float]:
-        """``(K_p, K_i)`` for the inertia reflected to the shaft [kg m^2]."""
-        w_c = 2.0 * math.pi * self.bandwidth
-        kp = 2.0 * self.damping_ratio * reflected_inertia * w_c if self.kp is None else self.kp
-        ki = reflected_inertia * w_c**2 if self.ki is None else self.ki
-        return kp, ki
-
-    def torque(self, t, theta, omega, gains, preload=0.0, angle0=0.0, reference=None):
-        """Motor torque [Nm] at time ``t``, shaft angle ``theta`` [rad] and speed ``omega`` [rad/s].
-
-        The integral of the speed error is the reference angle ``angle0 + int w_ref dt``
-        minus the shaft angle, so the controller needs no state of its own. ``reference``
-        is ``(angle(t), speed(t))`` of the profile; by default the profile's numpy methods
-        (the builder passes symbolic ones).
-        """
-        angle, speed = reference or (self.profile.angle, self.profile.speed)
-        kp, ki = gains
-        return preload + ki * (angle0 + angle(t) - theta) + kp * (speed(t) - omega)
-
-
-@dataclass(frozen=True)
-class LoadTorque:
-    """Load (reaction) torque opposing the rotation of a shaft.
-
-    Parameters
-    ----------
-    name, shaft : str
-    torque : float
-        Constant torque [Nm], positive when it brakes the shaft.
-    times, torques : tuple of float, optional
-        A piecewise-linear torque against time [s], [Nm] that replaces the constant.
-    """
-
-    name: str
-    shaft: str
-    torque: float
-    times: tuple[float, ...] = ()
-    torques: tuple[float, ...] = ()
-
-    def at(self, t):
-        """Torque at time ``t`` [Nm]."""
-        if not self.times:
-            return np.full_like(np.asarray(t, dtype=float), self.torque)
-        return np.interp(t, self.times, self.torques)
-
-
-@dataclass(frozen=True)
-class MagneticSpring:
-    """One magnetic spring of a PBMVA: torque ``A sin(n theta + phi)`` on its shaft.
-
-    Parameters
-    ----------
-    name, shaft : str
-    amplitude : float
-        A [Nm].
-    pole_pairs : int
-        n, the order it acts on per revolution of its shaft [-].
-    phase : float
-        phi [rad].
-    rotor_inertia : float
-        Inertia its rotor adds to the shaft [kg m^2] (paper eq. 11 sizes it).
-    """
-
-    name: str
-    shaft: str
-    amplitude: float
-    pole_pairs: int
-    phase: float
-    rotor_inertia: float = 0.0
-
-    def torque(self, theta):
-        """Torque at the shaft angle ``theta`` [Nm]."""
-        return self.amplitude * np.sin(self.pole_pairs * np.asarray(theta) + self.phase)
-
-
-@dataclass(frozen=True)
-class ActiveRippleCancellation:
-    """Low-speed active torque ripple suppression by a motor-generator (paper Fig. 9c).
-
-    The drive adds ``g(w) sum_n h_n(w) B_n sin(n theta + psi_n)`` to its torque. ``g`` is 1 up
-    to ``fade_start`` times the crossover speed and falls linearly to 0 at the crossover:
-    above it the passive PBMVA acts alone. ``h_n`` is 1 while the order's frequency
-    ``n w / 2 pi`` is below the drive's torque bandwidth and falls linearly to 0 at 1.1
-    times it (a hard cut-off would switch the torque on and off at one speed and chatter).
-
-    Parameters
-    ----------
-    name, shaft : str
-    orders : tuple of int
-    amplitudes : tuple of float
-        B_n [Nm].
-    phases : tuple of float
-        psi_n [rad].
-    crossover_speed : float
-        Shaft speed above which the drive stops cancelling [rad/s].
-    torque_bandwidth : float
-        Highest torque frequency the drive produces in full [Hz].
-    fade_start : float
-        Start of the fade as a fraction of the crossover speed [-].
-    """
-
-    name: str
-    shaft: str
-    orders: tuple
-    amplitudes: tuple
-    phases: tuple
-    crossover_speed: float
-    torque_bandwidth: float = 500.0
-    fade_start: float = 0.8
-
-    def gain(self, speed, clip=None):
-        """g(w) [-]; ``clip`` limits to [0, 1] (numpy by default, the builder passes a symbolic one)."""
-        clip = clip or _clip01
-        w0, w1 = self.fade_start * self.crossover_speed, self.crossover_speed
-        return clip((w1 - speed) / (w1 - w0))
-
-    def torque(self, theta, speed, sin=np.sin, clip=None):
-        """Torque the drive adds at angle ``theta`` [rad] and speed ``speed`` [rad/s] [Nm]."""
-        clip = clip or _clip01
-        total = 0.0
-        for n, b, psi in zip(self.orders, self.amplitudes, self.phases):
-            limit = 2 * math.pi * self.torque_bandwidth / n
-            within = clip((1.1 * limit - speed) / (0.1 * limit))
-            total = total + within * b * sin(n * theta + psi)
-        return self.gain(speed, clip) * total
-
-
-def _clip01(x):
-    return np.clip(x, 0.0, 1.0)
-
-
-@dataclass(frozen=True)
-class TunedMassDamper:
-    """Torsional TMD: an inertia tied to a shaft by a spring and a damper."""
-
-    name: str
-    shaft: str
-    inertia: float
-    stiffness: float
-    damping: float
 
 
 Element = (Inertia | Gear | ShaftSpring | GearMesh | SpeedSource | SpeedController | LoadTorque

@@ -34,7 +34,7 @@ from .gear_pair import resolve_meshes
 from .modal import linear_modes
 from .optimisation import DEFAULT_BUDGET, optimise, reduction
 from .plots import plot_comparison
-from .results import write_atomic, write_json
+from .files import write_atomic, write_json
 from .scenarios import nominal
 from .settings import RPM
 

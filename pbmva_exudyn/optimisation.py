@@ -23,13 +23,10 @@ Example
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import math
-import multiprocessing
 import sys
 import time
-from concurrent.futures import FIRST_EXCEPTION, CancelledError, ProcessPoolExecutor
-from concurrent.futures import ThreadPoolExecutor, wait
+from concurrent.futures import FIRST_EXCEPTION, CancelledError, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,19 +35,14 @@ from tqdm import tqdm
 from . import backends
 from .absorbers import PbmvaDesign
 from .builder import SolverError
-from .evaluation_log import COSTS, DesignProblem, EvaluationLog, Evaluator, Stopped, design_key, record_key
-from .hot_start import METHODS, InfluenceMap, fourier_start, influence_map, probe_designs
+from .evaluation_log import DesignProblem, EvaluationLog, Evaluator, Stopped, design_key, record_key
+from .design_options import check_options, check_orders, configurations
+from .hot_start import InfluenceMap, fourier_start, influence_map, probe_designs
+from .parallel import make_executor
+from .starts import start_designs
 
 DEFAULT_BUDGET = 120
 """Evaluations per configuration by default [-]."""
-
-
-class OptionError(ValueError):
-    """A bad optimisation option; the message names the option and its value."""
-
-    def __init__(self, option, value, problem):
-        self.option, self.value = option, value
-        super().__init__(f"{option} = {value!r}: {problem}")
 
 
 _KEY_DECIMALS = 12
@@ -59,62 +51,6 @@ _KEY_DECIMALS = 12
 
 class BudgetExhausted(Exception):
     """The configuration has used its evaluation budget."""
-
-
-def configurations(orders, combinations="all") -> list:
-    """Order configurations to design.
-
-    Parameters
-    ----------
-    orders : sequence of int
-        Candidate orders.
-    combinations : str or sequence
-        ``"all"`` (every non-empty subset, singles first), ``"singles"``, a list of order
-        tuples, or the CLI text form ``"25;25+50"``. Each configuration is sorted and
-        given once.
-
-    Example
-    -------
-    >>> configurations([25, 50, 75])
-    [(25,), (50,), (75,), (25, 50), (25, 75), (50, 75), (25, 50, 75)]
-    >>> configurations([25, 50], "25;25+50")
-    [(25,), (25, 50)]
-    """
-    orders = check_orders(orders)
-    if combinations == "all":
-        return [s for k in range(1, len(orders) + 1) for s in itertools.combinations(orders, k)]
-    if combinations == "singles":
-        return [(n,) for n in orders]
-    if isinstance(combinations, str):
-        try:
-            combinations = [[int(v) for v in part.split("+")] for part in combinations.split(";") if part.strip()]
-        except ValueError:
-            raise OptionError("combinations", combinations, "must be 'all', 'singles' or a list like "
-                              "'25;25+50'") from None
-    if not combinations:
-        raise OptionError("combinations", combinations, "no configuration given")
-    result = []
-    for conf in combinations:
-        conf = tuple(sorted(check_orders(conf, "combinations")))
-        missing = [n for n in conf if n not in orders]
-        if missing:
-            raise OptionError("combinations", list(conf), f"orders {missing} are not candidate orders {list(orders)}")
-        result.append(conf)
-    return list(dict.fromkeys(result))
-
-
-def check_orders(orders, option="orders") -> tuple:
-    """Orders as a tuple of distinct integers >= 1, or :class:`OptionError`."""
-    try:
-        values = tuple(orders)
-    except TypeError:
-        raise OptionError(option, orders, "must be a list of integers >= 1") from None
-    if not values or not all(isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n >= 1
-                             for n in values):
-        raise OptionError(option, list(values), "must be a non-empty list of integers >= 1")
-    if len(set(values)) != len(values):
-        raise OptionError(option, list(values), "an order is given twice")
-    return tuple(int(n) for n in values)
 
 
 @dataclass
@@ -237,52 +173,9 @@ class _Objective:
         return self.map([x])[0]
 
 
-def _check_options(backend, budget, seed, cost, tolerance, workers, max_amplitude, hot_start, speed_rpm,
-                   torque_Nm):
-    def number(value, low, strict):
-        return (isinstance(value, (int, float, np.number)) and not isinstance(value, bool) and math.isfinite(value)
-                and (value > low if strict else value >= low))
-
-    if backend not in backends.BACKENDS:
-        raise OptionError("backend", backend, f"unknown backend (known: {', '.join(backends.BACKENDS)})")
-    if not isinstance(budget, (int, np.integer)) or isinstance(budget, bool) or budget < 1:
-        raise OptionError("budget", budget, "must be an integer >= 1 (evaluations per configuration)")
-    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
-        raise OptionError("seed", seed, "must be an integer >= 0")
-    if cost not in COSTS:
-        raise OptionError("cost", cost, f"unknown cost (known: {', '.join(COSTS)})")
-    if not number(tolerance, 0.0, True):
-        raise OptionError("tolerance", tolerance, "must be a finite number > 0")
-    if not hasattr(workers, "submit") and (not isinstance(workers, (int, np.integer)) or workers < 1):
-        raise OptionError("workers", workers, "must be an integer >= 1 or a concurrent.futures Executor")
-    if not number(max_amplitude, 0.0, True):
-        raise OptionError("max_amplitude", max_amplitude, "the amplitude bound must be a finite number > 0 [Nm]")
-    if hot_start not in METHODS:
-        raise OptionError("hot_start", hot_start, f"unknown method (known: {', '.join(METHODS)})")
-    if speed_rpm is not None and not number(speed_rpm, 0.0, True):
-        raise OptionError("speed_rpm", speed_rpm, "must be a finite speed > 0 [rpm]")
-    if torque_Nm is not None and not number(torque_Nm, 0.0, False):
-        raise OptionError("torque_Nm", torque_Nm, "must be a finite load torque >= 0 [Nm]")
-
-
 def _progress_bar(enabled, total):
     return tqdm(total=total, unit="eval", desc="PBMVA design", file=sys.stderr, dynamic_ncols=True,
                 disable=not (enabled and sys.stderr.isatty()))
-
-
-def make_executor(workers):
-    """``(executor or None, whether the caller owns it)`` for ``workers``: a count or an Executor.
-
-    The optimiser and the sweeps share it: 1 runs in the calling process, a larger count
-    starts a process pool, and any object with ``submit`` (dask's ``client.get_executor()``,
-    ``mpi4py.futures``) is used as it is.
-    """
-    if hasattr(workers, "submit"):
-        return workers, False
-    if workers == 1:
-        return None, False
-    # forkserver: the optimiser threads are already running when the pool starts its workers
-    return ProcessPoolExecutor(int(workers), mp_context=multiprocessing.get_context("forkserver")), True
 
 
 def optimise(model, orders=None, combinations="all", *, backend: str = "scipy", budget: int | None = None,
@@ -344,7 +237,7 @@ def optimise(model, orders=None, combinations="all", *, backend: str = "scipy", 
     start_time = time.perf_counter()
     budget = DEFAULT_BUDGET if budget is None else budget
     max_amplitude = model.absorber.max_amplitude if max_amplitude is None else max_amplitude
-    _check_options(backend, budget, seed, cost, tolerance, workers, max_amplitude, hot_start, speed_rpm, torque_Nm)
+    check_options(backend, budget, seed, cost, tolerance, workers, max_amplitude, hot_start, speed_rpm, torque_Nm)
     orders = check_orders(model.absorber.orders if orders is None else orders)
     confs = configurations(orders, combinations)
     problem = DesignProblem.from_model(model, orders, speed_rpm=speed_rpm, torque_Nm=torque_Nm,
@@ -366,72 +259,6 @@ def optimise(model, orders=None, combinations="all", *, backend: str = "scipy", 
     result.simulations, result.cache_hits = evaluator.simulations, evaluator.cache_hits
     result.wall_time_s = time.perf_counter() - start_time
     return result
-
-
-SCAN_PHASES = 8
-"""Phases of the coarse scan per order, a full turn [-]."""
-
-SCAN_AMPLITUDES = (1.0, 2.0)
-"""Amplitudes of the coarse scan, times the hot start's [-]: on the wind-turbine case the p2p
-optima of the single orders 25, 50 and 75 lie at 0.86, 1.11 and 2.03 times the
-harmonic-cancelling amplitude of the influence start."""
-
-_SCAN_FLOOR = 0.05
-"""Smallest scan amplitude, as a fraction of the amplitude bound: an order whose hot start is
-near zero is still scanned at a useful size."""
-
-
-def start_designs(conf, analytic, max_amplitude, designed) -> dict:
-    """Named start designs ``(amplitudes [Nm], phases [rad])`` of one configuration.
-
-    The p2p cost is not smooth and its optimum need not lie near the harmonic-cancelling
-    hot start: for order 75 alone on the wind-turbine case the influence start makes the
-    ripple worse, its phase is about pi off the optimum, and a single Nelder-Mead run from
-    it stops at A = 0. So every configuration starts from the best of:
-
-    - ``"hot_start"``: the analytic start, and ``"hot_start_turned"``: its phases turned by pi;
-    - ``"sub:ORDERS"``: the best design of every sub-configuration already designed in the
-      study, with zero amplitude on the orders it lacks (a configuration can then never end
-      above its sub-configurations), and ``"singles"``, the singles' bests together;
-    - ``"scan:N:K"``: where no sub-configuration carries order N, a coarse scan of its
-      phase (:data:`SCAN_PHASES` values) at :data:`SCAN_AMPLITUDES` times its start
-      amplitude, the other orders at their start.
-
-    Parameters
-    ----------
-    conf : tuple of int
-    analytic : tuple
-        ``(amplitudes, phases)`` of the hot start.
-    max_amplitude : float
-        [Nm]
-    designed : dict
-        Order tuple -> best ``(amplitudes, phases)`` of configurations designed before.
-    """
-    amplitudes, phases = (list(v) for v in analytic)
-    starts = {"hot_start": (tuple(amplitudes), tuple(phases)),
-              "hot_start_turned": (tuple(amplitudes), tuple(math.remainder(p + math.pi, 2 * math.pi)
-                                                            for p in phases))}
-    covered = set()
-    for sub, (sub_amplitudes, sub_phases) in designed.items():
-        if len(sub) < len(conf) and set(sub) <= set(conf):
-            values = dict(zip(sub, zip(sub_amplitudes, sub_phases)))
-            starts["sub:" + "+".join(map(str, sub))] = (
-                tuple(values[n][0] if n in values else 0.0 for n in conf),
-                tuple(values[n][1] if n in values else p for n, p in zip(conf, phases)))
-            covered |= {n for n in sub if values[n][0] > 0.0}
-    if len(conf) > 1 and all((n,) in designed for n in conf):
-        starts["singles"] = (tuple(designed[(n,)][0][0] for n in conf), tuple(designed[(n,)][1][0] for n in conf))
-    for i, n in enumerate(conf):
-        if n in covered:
-            continue
-        size = max(amplitudes[i], _SCAN_FLOOR * max_amplitude)
-        for k in range(SCAN_PHASES):
-            for factor in SCAN_AMPLITUDES:
-                a, p = list(amplitudes), list(phases)
-                a[i] = min(factor * size, max_amplitude)
-                p[i] = math.remainder(phases[i] + 2 * math.pi * k / SCAN_PHASES, 2 * math.pi)
-                starts[f"scan:{n}:{k}:{factor:g}"] = (tuple(a), tuple(p))
-    return {name: (tuple(min(a, max_amplitude) for a in amp), ph) for name, (amp, ph) in starts.items()}
 
 
 def _levels(confs):

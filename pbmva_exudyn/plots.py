@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .results import write_atomic
+from .files import write_atomic
 from .settings import RPM
 
 COLOURS = {"original": "k", "pbmva": "tab:blue", "pbmva_active": "tab:green", "tmd": "tab:red",

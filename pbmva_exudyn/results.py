@@ -12,51 +12,14 @@ Example
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from . import components as c
+from .files import write_atomic, write_json
 from .gear_pair import MeshParameters
-
-
-def write_atomic(path, write):
-    """Call ``write(tmp_path)`` then rename onto ``path``, so a reader never sees half a file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    # mkstemp makes the file private; results are ordinary files
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
-def write_json(path, data):
-    """Write JSON atomically (numpy scalars and arrays allowed)."""
-    def encode(obj):
-        if isinstance(obj, np.ndarray):
-            return obj.tolist()
-        if isinstance(obj, np.generic):
-            return obj.item()
-        raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
-
-    def write(tmp):
-        with open(tmp, "w") as f:
-            json.dump(data, f, indent=2, default=encode)
-            f.write("\n")
-    write_atomic(path, write)
 
 
 @dataclass

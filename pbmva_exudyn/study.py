@@ -19,8 +19,9 @@ from pathlib import Path
 from . import __version__
 from .model_file import load_model
 from .report import Report
-from .results import write_atomic, write_json
+from .files import write_atomic, write_json
 from .study_comparison import SECTIONS as COMPARISON_SECTIONS
+from .sweep_sections import SECTIONS as SWEEP_SECTIONS
 from .study_table3 import section_table3
 
 PAPER = {
@@ -167,7 +168,7 @@ def section_tmd(ctx: StudyContext):
 
 
 SECTIONS = [section_stiffness, section_fig5_runup, section_nominal, section_table3, section_tmd,
-            *COMPARISON_SECTIONS]
+            *COMPARISON_SECTIONS, *SWEEP_SECTIONS]
 
 
 def reproduce(out, quick: bool = False, workers: int | None = None, progress: bool = True) -> Path:

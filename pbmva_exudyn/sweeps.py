@@ -1,6 +1,6 @@
 """Steady-state sweeps: the ``nominal`` scenario of several systems on a grid of speed and
 torque fractions of the operating point, in parallel on a ``concurrent.futures`` executor
-(the optimiser's, :func:`~pbmva_exudyn.optimisation.make_executor`), and the verdicts drawn
+(the optimiser's, :func:`~pbmva_exudyn.parallel.make_executor`), and the verdicts drawn
 from them (where an absorber helps or harms).
 
 A point whose solve fails is run once more with twice the steps per period and recorded
@@ -30,11 +30,8 @@ from tqdm import tqdm
 
 from . import scenarios
 from .builder import SolverError
-from .comparison_plots import check_figure_path, plot_sweep
-from .optimisation import make_executor
-from .results import write_json
+from .parallel import make_executor
 from .settings import RPM, SolverSettings
-from .systems import system_label
 
 
 SWEEP_SPEED_FRACTIONS = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
@@ -317,65 +314,3 @@ def absorber_verdict(sweep: Sweep, name: str, reference: str = "original", order
                    nominal_speed_rpm=float(sweep.speed_rpm[nominal]),
                    worst_order_speed_rpm=float(sweep.speed_rpm[worst]), worst_order_ratio=float(ratio[worst]))
     return out
-
-
-def sweep_study(model, plant, speed_fractions, torque_fractions, workers=None, json_path=None, plot=None,
-                progress: bool = True) -> dict:
-    """One system's steady-state sweep (``pbmva sweep``): JSON, p2p plot and a table.
-
-    Parameters
-    ----------
-    model : Model
-    plant : Drivetrain
-    speed_fractions, torque_fractions : sequence of float
-        Of the operating point's speed and load torque [-].
-    workers : int or concurrent.futures.Executor, optional
-        Worker processes (default: the CPU count).
-    json_path : str or Path, optional
-        :meth:`Sweep.to_json` (the system under its :func:`~pbmva_exudyn.systems.system_label`).
-    plot : str or Path, optional
-        Contact-force p2p against speed, one line per torque (.png or .svg).
-    progress : bool
-
-    Returns
-    -------
-    dict
-        What the JSON holds.
-
-    Raises
-    ------
-    ValueError
-        For a bad value, before anything is simulated.
-
-    Example
-    -------
-    >>> from pbmva_exudyn.model_file import load_model
-    >>> m = load_model("wind_turbine")
-    >>> data = sweep_study(m, m.drivetrain, [0.5, 1.0], [1.0], workers=1)  # doctest: +SKIP
-    """
-    check_figure_path(plot)
-    name = system_label(plant)
-    sweep = sweep_systems(model, {name: plant}, speed_fractions, torque_fractions, workers=workers,
-                          progress=progress)
-    data = {"model": model.name, **sweep.to_json()}
-    if json_path:
-        write_json(json_path, data)
-    if plot:
-        plot_sweep(sweep, plot)
-    print(f"{model.name} ({name}): steady-state sweep, {len(sweep.speed_fractions) * len(sweep.torque_fractions)} "
-          f"points in {sweep.wall_time_s:.1f} s on {sweep.workers} worker(s)")
-    rows = []
-    for i, torque in enumerate(sweep.torque_Nm):
-        for j, speed in enumerate(sweep.speed_rpm):
-            p = sweep.points[name][i][j]
-            text = (f"failed: {p['error']}" if p["error"] else
-                    f"{p['contact_force_p2p_N'] / 1e3:.2f}" + (" (retried at twice the steps)" if p["retried"] else ""))
-            rows.append((f"{speed:.0f} rpm, {torque:.0f} Nm: contact-force p2p [kN]", text))
-    print_rows(rows)
-    return data
-
-
-def print_rows(rows):
-    width = max(len(k) for k, _ in rows)
-    for key, value in rows:
-        print(f"  {key:<{width}}  {value}")

@@ -7,14 +7,16 @@ import numpy as np
 import pytest
 
 from pbmva_exudyn import comparison as cmp
+from pbmva_exudyn import runup as runup_mod
 from pbmva_exudyn import sweeps
 from pbmva_exudyn import comparison_plots as cplots
 from pbmva_exudyn import study_comparison
+from pbmva_exudyn import sweep_sections
 from pbmva_exudyn.absorbers import PbmvaDesign
 from pbmva_exudyn.cli import main
 from pbmva_exudyn.model_file import load_model
 from pbmva_exudyn.report import Report
-from pbmva_exudyn.results import write_json
+from pbmva_exudyn.files import write_json
 from pbmva_exudyn.settings import RPM, RunupSettings
 from pbmva_exudyn.study import StudyContext
 from pbmva_exudyn.systems import SYSTEM_NAMES, ActiveSettings, named_systems
@@ -107,7 +109,7 @@ def test_waterfalls_of_all_systems_share_one_colour_scale(runups, tmp_path):
     slices = cplots.plot_slices(runups, tmp_path / "slices")
     assert all(p.stat().st_size > 20_000 for p in slices)
     for a in runups.values():
-        assert a.settings["start_speed_rpm"] in (0.0, pytest.approx(cmp.START_SPEED_FRACTION * 1250))
+        assert a.settings["start_speed_rpm"] in (0.0, pytest.approx(runup_mod.START_SPEED_FRACTION * 1250))
         assert set(a.slices()) == {"25", "50", "75"}
         assert np.all(np.isfinite(a.order_map.slice(25)))
 
@@ -181,7 +183,7 @@ def _text(report):
 
 def test_reproduce_sections_write_their_files_and_print_the_results(model, springs, tmp_path):
     ctx = _context(tmp_path, model, springs)
-    for section in study_comparison.SECTIONS:
+    for section in study_comparison.SECTIONS + sweep_sections.SECTIONS:
         section(ctx)
     text = _text(ctx.report)
     for name in ["comparison_systems.json", "fig8c_validation_resonance.png", "runups.json", "sweep.json",

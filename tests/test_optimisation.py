@@ -17,7 +17,8 @@ from pbmva_exudyn.design_study import PAPER_TABLE3
 from pbmva_exudyn.evaluation_log import DesignProblem, read_log, record_key, simulate
 from pbmva_exudyn.hot_start import hot_start
 from pbmva_exudyn.model_file import load_model
-from pbmva_exudyn.optimisation import DEFAULT_BUDGET, OptionError, configurations, optimise
+from pbmva_exudyn.design_options import OptionError, configurations
+from pbmva_exudyn.optimisation import DEFAULT_BUDGET, optimise
 from pbmva_exudyn.study_table3 import PAPER_DESIGNS
 
 
