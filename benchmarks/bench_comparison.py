@@ -26,13 +26,13 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from pbmva_exudyn import sweeps
-from pbmva_exudyn.absorbers import PbmvaDesign
-from pbmva_exudyn.model_file import load_model
-from pbmva_exudyn.runup import runup_analysis
-from pbmva_exudyn.settings import RunupSettings
-from pbmva_exudyn.study_comparison import FULL
-from pbmva_exudyn.systems import named_systems
+from pbmva_exudyn.analysis import sweeps
+from pbmva_exudyn.absorbers.designs import PbmvaDesign
+from pbmva_exudyn.drivetrain.model_file import load_model
+from pbmva_exudyn.analysis.runup import runup_analysis
+from pbmva_exudyn.drivetrain.settings import RunupSettings
+from pbmva_exudyn.study.comparison_sections import FULL
+from pbmva_exudyn.absorbers.systems import named_systems
 
 ORDERS, AMPLITUDES, PHASES = (25, 50, 75), (688.64, 684.08, 0.0), (-1.1345, -0.3104, -2.6706)
 

@@ -33,13 +33,13 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 from scipy_model import mesh_damping, simulate_nominal  # noqa: E402
 
-from pbmva_exudyn import components as c  # noqa: E402
-from pbmva_exudyn.builder import build  # noqa: E402
-from pbmva_exudyn.model_file import load_model  # noqa: E402
-from pbmva_exudyn.results import Result  # noqa: E402
-from pbmva_exudyn.scenarios import choose_step, nominal, nominal_drivetrain, settling_time  # noqa: E402
-from pbmva_exudyn.settings import RPM, SolverSettings  # noqa: E402
-from pbmva_exudyn.statics import static_state  # noqa: E402
+from pbmva_exudyn.drivetrain import components as c  # noqa: E402
+from pbmva_exudyn.drivetrain.builder import build  # noqa: E402
+from pbmva_exudyn.drivetrain.model_file import load_model  # noqa: E402
+from pbmva_exudyn.drivetrain.results import Result  # noqa: E402
+from pbmva_exudyn.drivetrain.scenarios import choose_step, nominal, nominal_drivetrain, settling_time  # noqa: E402
+from pbmva_exudyn.drivetrain.settings import RPM, SolverSettings  # noqa: E402
+from pbmva_exudyn.drivetrain.statics import static_state  # noqa: E402
 
 MODEL = load_model(ROOT / "models" / "wind_turbine.toml")
 END_TIME = 0.3

@@ -11,6 +11,7 @@ in ``docs/index.md`` that names nothing.
 from __future__ import annotations
 
 import importlib
+import pkgutil
 import re
 import shutil
 import sys
@@ -58,11 +59,15 @@ def build(out: Path = DEFAULT_OUT) -> list[str]:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            pdoc.pdoc(PACKAGE, output_directory=out)
+            # the root's children by name: pdoc follows a package's __all__, which names only the
+            # public API; each sub-package brings its own modules
+            children = pkgutil.iter_modules(importlib.import_module(PACKAGE).__path__, PACKAGE + ".")
+            names = [PACKAGE, *(m.name for m in children if not m.name.endswith("__main__"))]
+            pdoc.pdoc(*names, output_directory=out)
         except RuntimeError as raised:  # pdoc cannot import the package or convert a docstring
             error = raised
         else:
-            modules = {name: pdoc.doc.Module.from_name(name) for name in pdoc.extract.walk_specs([PACKAGE])}
+            modules = {name: pdoc.doc.Module.from_name(name) for name in pdoc.extract.walk_specs(names)}
     # Deprecation warnings concern the APIs of the libraries imported, not the reference.
     problems = [_one_line(str(w.message)) for w in caught if not issubclass(w.category, DeprecationWarning)]
     if error is not None:

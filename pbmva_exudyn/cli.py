@@ -12,7 +12,7 @@ import math
 import sys
 from pathlib import Path
 
-from . import __version__
+from .version import __version__
 
 EXIT_INPUT, EXIT_SOLVER = 2, 1
 
@@ -34,13 +34,13 @@ def _positive(kind):
 
 
 def _load(args):
-    from .model_file import load_model
+    from .drivetrain.model_file import load_model
 
     return load_model(args.model)
 
 
 def _operating_point(model, args):
-    from .settings import RPM
+    from .drivetrain.settings import RPM
 
     op = model.operating_point
     if getattr(args, "speed", None) is not None:
@@ -51,7 +51,7 @@ def _operating_point(model, args):
 
 
 def _solver(args):
-    from .settings import SolverSettings
+    from .drivetrain.settings import SolverSettings
 
     return SolverSettings(step=getattr(args, "step", None), formulation=getattr(args, "formulation", "symbolic"))
 
@@ -60,11 +60,11 @@ def _plant_with_absorber(model, args):
     """The model's plant with the absorber chosen by --absorber / --tmd / --none."""
     plant = model.drivetrain
     if getattr(args, "absorber", None):
-        from .absorbers import load_absorber
+        from .absorbers.designs import load_absorber
 
         plant = plant.replace(add=load_absorber(args.absorber, model))
     elif getattr(args, "tmd", None):
-        from .absorbers import tmd_for_model
+        from .absorbers.designs import tmd_for_model
 
         plant = plant.replace(add=[tmd_for_model(model, variant=args.tmd).element()])
     return plant
@@ -79,8 +79,8 @@ def _print_table(rows):
 
 def cmd_stiffness(args):
     """Mesh stiffness of every mesh of a model (ISO 6336-1 average, Cai-Hayashi K_m)."""
-    from .gear_pair import resolve_meshes
-    from .plots import plot_mesh_stiffness
+    from .drivetrain.gear_pair import resolve_meshes
+    from .drivetrain.plots import plot_mesh_stiffness
     from .files import write_json
 
     model = _load(args)
@@ -115,7 +115,7 @@ def _write_result(result, args, extra=None):
 
 def cmd_simulate(args):
     """One scenario run of a model, with an optional absorber."""
-    from . import scenarios
+    from .drivetrain import scenarios
 
     model = _load(args)
     op = _operating_point(model, args)
@@ -146,7 +146,7 @@ def cmd_simulate(args):
 
 def cmd_tmd(args):
     """Den Hartog TMD of a model beside the paper's values."""
-    from .absorbers import tmd_summary
+    from .absorbers.designs import tmd_summary
     from .files import write_json
 
     model = _load(args)
@@ -165,7 +165,7 @@ def cmd_tmd(args):
 
 def cmd_optimize(args):
     """Design PBMVAs over combinations of candidate orders (paper Table 3)."""
-    from .design_study import run_design_study
+    from .study.design_study import run_design_study
 
     model = _load(args)
     orders = _int_list(args.orders, "--orders") if args.orders else None
@@ -182,7 +182,7 @@ def cmd_optimize(args):
 
 def cmd_runup(args):
     """Run-up of one system with order analysis and a waterfall."""
-    from .commands import runup_study
+    from .study.commands import runup_study
 
     model = _load(args)
     runup_study(model, _plant_with_absorber(model, args), to_rpm=args.to, ramp_time=args.ramp_time,
@@ -192,7 +192,7 @@ def cmd_runup(args):
 
 def cmd_sweep(args):
     """Nominal-scenario sweep over speeds and torques of one system."""
-    from .commands import sweep_study
+    from .study.commands import sweep_study
 
     model = _load(args)
     speeds = [float(v) for v in _number_list(args.speeds, "--speeds")]
@@ -204,7 +204,7 @@ def cmd_sweep(args):
 
 def cmd_reproduce(args):
     """The paper study in one command, on the shipped models."""
-    from .study import reproduce
+    from .study.paper import reproduce
 
     reproduce(args.out, quick=args.quick, workers=args.workers, progress=not args.no_progress)
     return 0
@@ -212,7 +212,7 @@ def cmd_reproduce(args):
 
 def cmd_models(args):
     """List the model files shipped with the package."""
-    from .model_file import shipped_models
+    from .drivetrain.model_file import shipped_models
 
     for name in shipped_models():
         print(name)
@@ -344,7 +344,7 @@ def _parser():
 
 def main(argv=None) -> int:
     """Entry point of the ``pbmva`` console script."""
-    from .builder import SolverError
+    from .drivetrain.builder import SolverError
 
     parser = _parser()
     args = parser.parse_args(argv)

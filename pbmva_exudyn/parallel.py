@@ -15,7 +15,7 @@ from concurrent.futures import ProcessPoolExecutor
 def make_executor(workers):
     """``(executor or None, whether the caller owns it)`` for ``workers``: a count or an Executor.
 
-    The optimiser and the sweeps share it: 1 runs in the calling process, a larger count
+    The optimizer and the sweeps share it: 1 runs in the calling process, a larger count
     starts a process pool, and any object with ``submit`` (dask's ``client.get_executor()``,
     ``mpi4py.futures``) is used as it is.
     """
@@ -23,5 +23,5 @@ def make_executor(workers):
         return workers, False
     if workers == 1:
         return None, False
-    # forkserver: the optimiser threads are already running when the pool starts its workers
+    # forkserver: the optimizer threads are already running when the pool starts its workers
     return ProcessPoolExecutor(int(workers), mp_context=multiprocessing.get_context("forkserver")), True

@@ -6,22 +6,22 @@ import json
 import numpy as np
 import pytest
 
-from pbmva_exudyn import comparison as cmp
-from pbmva_exudyn import runup as runup_mod
-from pbmva_exudyn import sweeps
-from pbmva_exudyn import comparison_plots as cplots
-from pbmva_exudyn import study_comparison
-from pbmva_exudyn import sweep_sections
-from pbmva_exudyn.absorbers import PbmvaDesign
+from pbmva_exudyn.analysis import comparison as cmp
+from pbmva_exudyn.analysis import runup as runup_mod
+from pbmva_exudyn.analysis import sweeps
+from pbmva_exudyn.analysis import figures as cplots
+from pbmva_exudyn.study import comparison_sections as study_comparison
+from pbmva_exudyn.study import sweep_sections
+from pbmva_exudyn.absorbers.designs import PbmvaDesign
 from pbmva_exudyn.cli import main
-from pbmva_exudyn.model_file import load_model
-from pbmva_exudyn.report import Report
+from pbmva_exudyn.drivetrain.model_file import load_model
+from pbmva_exudyn.study.report import Report
 from pbmva_exudyn.files import write_json
-from pbmva_exudyn.settings import RPM, RunupSettings
-from pbmva_exudyn.study import StudyContext
-from pbmva_exudyn.systems import SYSTEM_NAMES, ActiveSettings, named_systems
+from pbmva_exudyn.drivetrain.settings import RPM, RunupSettings
+from pbmva_exudyn.study.paper import StudyContext
+from pbmva_exudyn.absorbers.systems import SYSTEM_NAMES, ActiveSettings, named_systems
 
-# The 25+50+75 PBMVA of the Table 3 study, optimisation.optimise(model, combinations="all",
+# The 25+50+75 PBMVA of the Table 3 study, optimization.optimize(model, combinations="all",
 # workers=2) at the default budget (62.8 % contact-force p2p reduction at 1000 rpm / 15 kNm).
 # The assertions below are on fresh simulations of it.
 ORDERS, AMPLITUDES, PHASES = (25, 50, 75), (1017.0, 717.0, 144.0), (-0.937, 0.073, -1.113)

@@ -8,7 +8,7 @@ import pytest
 
 import pbmva_exudyn
 
-MODULES = sorted(m.name for m in pkgutil.iter_modules(pbmva_exudyn.__path__, "pbmva_exudyn.")
+MODULES = sorted(m.name for m in pkgutil.walk_packages(pbmva_exudyn.__path__, "pbmva_exudyn.")
                  if m.name not in ("pbmva_exudyn.__main__",))
 
 

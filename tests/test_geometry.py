@@ -3,8 +3,8 @@ import math
 
 import pytest
 
-from pbmva_exudyn import geometry
-from pbmva_exudyn.geometry import (
+from pbmva_exudyn.gears import geometry
+from pbmva_exudyn.gears.geometry import (
     GearGeometry,
     centre_distance,
     contact_ratio,

@@ -3,9 +3,9 @@ import math
 
 import pytest
 
-from pbmva_exudyn import iso6336
-from pbmva_exudyn.geometry import GearGeometry
-from pbmva_exudyn.iso6336 import (
+from pbmva_exudyn.gears import iso6336
+from pbmva_exudyn.gears.geometry import GearGeometry
+from pbmva_exudyn.gears.iso6336 import (
     basic_rack_factor,
     iso_mesh_stiffness,
     theoretical_single_stiffness,

@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pbmva_exudyn.magnetic_spring import (
+from pbmva_exudyn.absorbers.magnetic_spring import (
     DEFAULT_ASPECT_RATIO,
     MAX_ENERGY_DENSITY,
     NDFEB_DENSITY,

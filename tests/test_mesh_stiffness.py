@@ -6,10 +6,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pbmva_exudyn import mesh_stiffness as ms
-from pbmva_exudyn.geometry import GearGeometry
-from pbmva_exudyn.iso6336 import iso_mesh_stiffness
-from pbmva_exudyn.mesh_stiffness import (
+from pbmva_exudyn.gears import mesh_stiffness as ms
+from pbmva_exudyn.gears.geometry import GearGeometry
+from pbmva_exudyn.gears.iso6336 import iso_mesh_stiffness
+from pbmva_exudyn.gears.mesh_stiffness import (
     CONTACT_RATIO_RANGE,
     mesh_stiffness,
     normalised_stiffness,

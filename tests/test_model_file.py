@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from pbmva_exudyn import components as c
+from pbmva_exudyn.drivetrain import components as c
 from pbmva_exudyn.cli import main
-from pbmva_exudyn.model_file import ModelFileError, load_model, parse_model, shipped_models
+from pbmva_exudyn.drivetrain.model_file import ModelFileError, load_model, parse_model, shipped_models
 
 MODELS = Path(__file__).parent.parent / "models"
 WIND = (MODELS / "wind_turbine.toml").read_text()

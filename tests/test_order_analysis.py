@@ -11,8 +11,8 @@ from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from pbmva_exudyn import order_analysis as oa  # noqa: E402
-from pbmva_exudyn import waterfall as wf  # noqa: E402
+from pbmva_exudyn.signals import order_analysis as oa  # noqa: E402
+from pbmva_exudyn.signals import waterfall as wf  # noqa: E402
 
 SAMPLING_RATE = 20_000.0  # [Hz]
 RPM = np.pi / 30.0  # [rad/s] per rpm

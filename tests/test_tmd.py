@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from pbmva_exudyn.tmd import (
+from pbmva_exudyn.absorbers.tmd import (
     TmdTuning,
     den_hartog,
     frequency_response,

@@ -1,0 +1,392 @@
+"""Absorber designs (PBMVA and TMD) as plain dataclasses, their JSON files and elements.
+
+A :class:`PbmvaDesign` is a set of magnetic springs on one shaft, each sized by paper
+eq. 11 (:class:`~pbmva_exudyn.absorbers.magnetic_spring.MagneticSpringDesign`); a :class:`TmdDesign`
+is a Den Hartog tuned mass damper or a named fixed variant of the model file. Both turn
+into drivetrain elements and into the JSON file that ``pbmva simulate --absorber FILE``
+reads (:func:`load_absorber` accepts either kind).
+
+Example
+-------
+>>> design = PbmvaDesign.from_parameters("fast", [25], [1237.0], [3.718])
+>>> round(design.springs[0].rotor_inertia, 4)
+0.0395
+>>> [e.name for e in design.elements()]
+['pbmva_n25']
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+
+from ..drivetrain import components as c
+from .magnetic_spring import DEFAULT_ASPECT_RATIO, MagneticSpringDesign
+from ..files import write_json
+from .tmd import den_hartog
+
+DEN_HARTOG = "den_hartog"
+"""Name of the consistent Den Hartog tuning among the TMD variants."""
+
+
+class AbsorberFileError(ValueError):
+    """An absorber file that cannot be used; the message names file, key and value."""
+
+    def __init__(self, path, key, value, problem):
+        self.path, self.key, self.value, self.problem = str(path), key, value, problem
+        super().__init__(f"{self.path}: {key} = {value!r}: {problem}")
+
+
+@dataclass(frozen=True)
+class PbmvaDesign:
+    """A phase bound magnetic vibration absorber: magnetic springs on one shaft.
+
+    Parameters
+    ----------
+    shaft : str
+        Shaft carrying every spring rotor.
+    springs : tuple of MagneticSpringDesign
+        One spring per order, each with its eq. 11 rotor inertia [kg m^2].
+    aspect_ratio : float
+        k_AR used to size the rotors [-].
+    include_rotor_inertia : bool
+        Add the rotor inertias to the shaft in the simulation (off: torque sources only).
+    """
+
+    shaft: str
+    springs: tuple
+    aspect_ratio: float = DEFAULT_ASPECT_RATIO
+    include_rotor_inertia: bool = True
+
+    def __post_init__(self):
+        orders = self.orders
+        if len(set(orders)) != len(orders):
+            raise ValueError(f"a PBMVA needs one spring per order, got pole pairs {orders}")
+
+    @classmethod
+    def from_parameters(cls, shaft, orders, amplitudes, phases, aspect_ratio=DEFAULT_ASPECT_RATIO,
+                        include_rotor_inertia=True) -> PbmvaDesign:
+        """Size the springs of given orders [-], amplitudes [Nm] and phases [rad].
+
+        Example
+        -------
+        >>> PbmvaDesign.from_parameters("fast", [25, 50], [1000.0, 500.0], [0.1, 0.2]).orders
+        (25, 50)
+        """
+        if not len(orders) == len(amplitudes) == len(phases):
+            raise ValueError(f"need one amplitude and one phase per order, got {len(orders)} orders, "
+                             f"{len(amplitudes)} amplitudes, {len(phases)} phases")
+        springs = tuple(MagneticSpringDesign.from_torque(a, n, p, aspect_ratio)
+                        for n, a, p in zip(orders, amplitudes, phases))
+        return cls(shaft, springs, float(aspect_ratio), bool(include_rotor_inertia))
+
+    @classmethod
+    def from_model(cls, model, orders, amplitudes, phases) -> PbmvaDesign:
+        """Springs on the model's absorber shaft with its aspect ratio and inertia switch."""
+        ab = model.absorber
+        return cls.from_parameters(ab.shaft, orders, amplitudes, phases, ab.aspect_ratio,
+                                   ab.include_rotor_inertia)
+
+    @property
+    def orders(self) -> tuple:
+        """Pole pairs of the springs [-]."""
+        return tuple(s.pole_pairs for s in self.springs)
+
+    @property
+    def amplitudes(self) -> tuple:
+        """Torque amplitudes [Nm]."""
+        return tuple(s.amplitude for s in self.springs)
+
+    @property
+    def phases(self) -> tuple:
+        """Phases [rad]."""
+        return tuple(s.phase for s in self.springs)
+
+    @property
+    def rotor_inertias(self) -> tuple:
+        """Eq. 11 rotor inertias [kg m^2] (whether or not they are simulated)."""
+        return tuple(s.rotor_inertia for s in self.springs)
+
+    def elements(self) -> tuple:
+        """One :class:`~pbmva_exudyn.drivetrain.components.MagneticSpring` per spring."""
+        return tuple(c.MagneticSpring(f"pbmva_n{s.pole_pairs}", self.shaft, s.amplitude, s.pole_pairs, s.phase,
+                                      s.rotor_inertia if self.include_rotor_inertia else 0.0)
+                     for s in self.springs)
+
+    def to_dict(self) -> dict:
+        """The JSON form (energy swing and stiffness included for the reader)."""
+        return {"type": "pbmva", "shaft": self.shaft, "aspect_ratio": self.aspect_ratio,
+                "include_rotor_inertia": self.include_rotor_inertia,
+                "springs": [{"pole_pairs": s.pole_pairs, "amplitude_Nm": s.amplitude, "phase_rad": s.phase,
+                             "rotor_inertia_kg_m2": s.rotor_inertia, "energy_swing_J": s.energy_swing,
+                             "stiffness_Nm_per_rad": s.stiffness} for s in self.springs]}
+
+
+@dataclass(frozen=True)
+class TmdDesign:
+    """A torsional tuned mass damper on a shaft.
+
+    Parameters
+    ----------
+    shaft : str
+    inertia : float
+        J_TMD [kg m^2].
+    stiffness : float
+        K_TMD [Nm/rad].
+    damping : float
+        c_TMD [Nms/rad].
+    variant : str
+        ``"den_hartog"`` (consistent tuning) or the name of a fixed variant (``"paper"``).
+    """
+
+    shaft: str
+    inertia: float
+    stiffness: float
+    damping: float
+    variant: str = DEN_HARTOG
+
+    def element(self) -> c.TunedMassDamper:
+        """The drivetrain element (named ``tmd``)."""
+        return c.TunedMassDamper("tmd", self.shaft, self.inertia, self.stiffness, self.damping)
+
+    def elements(self) -> tuple:
+        """``(element(),)``, as :meth:`PbmvaDesign.elements`."""
+        return (self.element(),)
+
+    def to_dict(self) -> dict:
+        """The JSON form."""
+        return {"type": "tmd", "shaft": self.shaft, "inertia_kg_m2": self.inertia,
+                "stiffness_Nm_per_rad": self.stiffness, "damping_Nms_per_rad": self.damping,
+                "variant": self.variant}
+
+
+def _tmd_settings(model):
+    if model.tmd is None:
+        raise ValueError(f"{model.path}: the model file has no [tmd] table")
+    return model.tmd
+
+
+def tmd_tuning(model, speed_rpm: float | None = None):
+    """Den Hartog tuning of the model's TMD (:class:`~pbmva_exudyn.absorbers.tmd.TmdTuning`).
+
+    ``J_primary`` is the inertia of the plant without any TMD reflected to the TMD shaft;
+    ``f0 = target_order * n / 60`` with ``n`` the speed of the TMD shaft [rpm].
+
+    Parameters
+    ----------
+    model : Model
+    speed_rpm : float, optional
+        Drive shaft speed tuned for [rpm]; by default the operating point's.
+
+    Example
+    -------
+    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> round(tmd_tuning(load_model("models/wind_turbine.toml")).stiffness / 1e6, 3)
+    4.632
+    """
+    tmd = _tmd_settings(model)
+    op = model.operating_point
+    speed = op.speed_rpm if speed_rpm is None else float(speed_rpm)
+    plant = model.drivetrain.replace(remove_types=(c.TunedMassDamper,))
+    shaft_rpm = speed * plant.speed_ratios(op.drive_shaft)[tmd.shaft]
+    return den_hartog(plant.reflected_inertia(tmd.shaft), tmd.target_order * shaft_rpm / 60.0,
+                      inertia=tmd.inertia, mass_ratio=tmd.mass_ratio)
+
+
+def tmd_for_model(model, variant: str = DEN_HARTOG, speed_rpm: float | None = None) -> TmdDesign:
+    """The model's TMD: the Den Hartog tuning or a named variant of ``[tmd.variants]``.
+
+    Raises
+    ------
+    ValueError
+        For a model without ``[tmd]`` or an unknown variant.
+
+    Example
+    -------
+    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> tmd_for_model(load_model("models/wind_turbine.toml"), "paper").damping
+    254.22
+    """
+    tmd = _tmd_settings(model)
+    if variant == DEN_HARTOG:
+        t = tmd_tuning(model, speed_rpm)
+        return TmdDesign(tmd.shaft, t.inertia, t.stiffness, t.damping, DEN_HARTOG)
+    if variant not in tmd.variants:
+        raise ValueError(f"TMD variant {variant!r} is not in {model.path} "
+                         f"(known: {', '.join([DEN_HARTOG, *tmd.variants])})")
+    inertia, stiffness, damping = tmd.variants[variant]
+    return TmdDesign(tmd.shaft, inertia, stiffness, damping, variant)
+
+
+def tmd_summary(model, speed_rpm: float | None = None) -> dict:
+    """The consistent Den Hartog tuning beside the model's fixed variants (``pbmva tmd``).
+
+    Returns
+    -------
+    dict
+        ``target_order``, ``speed_rpm`` and the keys of
+        :meth:`~pbmva_exudyn.absorbers.tmd.TmdTuning.as_dict` (``mu``, ``f_tmd_Hz``,
+        ``k_tmd_Nm_per_rad``, ``c_tmd_Nms_per_rad``, ...), plus ``variants``: name ->
+        ``inertia_kg_m2``, ``mu``, ``f_tmd_Hz``, ``k_tmd_Nm_per_rad``, ``c_tmd_Nms_per_rad``,
+        ``zeta`` (damping over ``2 J_TMD omega_0``) and, for the paper's variant, the
+        mass ratio at which the Den Hartog formula would give its damping.
+
+    Example
+    -------
+    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> s = tmd_summary(load_model("models/wind_turbine.toml"))
+    >>> round(s["c_tmd_Nms_per_rad"]), round(s["variants"]["paper"]["c_tmd_Nms_per_rad"], 2)
+    (992, 254.22)
+    """
+    tmd = _tmd_settings(model)
+    tuning = tmd_tuning(model, speed_rpm)
+    omega0 = 2.0 * math.pi * tuning.target_frequency
+    variants = {}
+    for name, (inertia, stiffness, damping) in tmd.variants.items():
+        zeta = damping / (2.0 * inertia * omega0)
+        variants[name] = {"inertia_kg_m2": inertia, "mu": inertia / tuning.primary_inertia,
+                          "f_tmd_Hz": math.sqrt(stiffness / inertia) / (2.0 * math.pi),
+                          "k_tmd_Nm_per_rad": stiffness, "c_tmd_Nms_per_rad": damping, "zeta": zeta,
+                          "mu_matching_damping": _mass_ratio_for_zeta(zeta)}
+    speed = model.operating_point.speed_rpm if speed_rpm is None else float(speed_rpm)
+    return {"target_order": tmd.target_order, "speed_rpm": speed, "shaft": tmd.shaft, **tuning.as_dict(),
+            "variants": variants}
+
+
+def _mass_ratio_for_zeta(zeta):
+    """mu with ``sqrt(3 mu / (8 (1 + mu)))`` = zeta: where a printed damping would fit Den Hartog."""
+    s = 8.0 * zeta**2 / 3.0
+    return s / (1.0 - s) if s < 1.0 else math.inf
+
+
+def _finite(v):
+    return None if math.isfinite(v) else "must be finite"
+
+
+def _non_negative(v):
+    return None if math.isfinite(v) and v >= 0 else "must be finite and >= 0"
+
+
+def _positive(v):
+    return None if math.isfinite(v) and v > 0 else "must be finite and > 0"
+
+
+def _order(v):
+    return None if v >= 1 else "must be an integer >= 1"
+
+
+# kind -> key -> (type, required, check)
+_SCHEMA = {
+    "pbmva": {"type": (str, True, None), "shaft": (str, True, None), "aspect_ratio": (float, False, _positive),
+              "include_rotor_inertia": (bool, False, None), "springs": (list, True, None),
+              "source": (dict, False, None)},
+    "spring": {"pole_pairs": (int, True, _order), "amplitude_Nm": (float, True, _non_negative),
+               "phase_rad": (float, True, _finite), "rotor_inertia_kg_m2": (float, False, _non_negative),
+               "energy_swing_J": (float, False, _non_negative), "stiffness_Nm_per_rad": (float, False, _non_negative)},
+    "tmd": {"type": (str, True, None), "shaft": (str, True, None), "inertia_kg_m2": (float, True, _positive),
+            "stiffness_Nm_per_rad": (float, True, _positive), "damping_Nms_per_rad": (float, True, _non_negative),
+            "variant": (str, False, None), "source": (dict, False, None)},
+}
+_DERIVED_TOLERANCE = 1e-6
+
+
+def _checked(path, kind, data, label):
+    if not isinstance(data, dict):
+        raise AbsorberFileError(path, label or "(file)", data, "must be a JSON object")
+    schema = _SCHEMA[kind]
+    prefix = f"{label}." if label else ""
+    for key in data:
+        if key not in schema:
+            raise AbsorberFileError(path, prefix + key, data[key], f"unknown key (known: {', '.join(schema)})")
+    for key, (kind_type, required, check) in schema.items():
+        if key not in data:
+            if required:
+                raise AbsorberFileError(path, prefix + key, None, "missing required key")
+            continue
+        value = data[key]
+        wrong = isinstance(value, bool) and kind_type is not bool
+        if kind_type is float and isinstance(value, int) and not wrong:
+            value = data[key] = float(value)
+        if wrong or not isinstance(value, kind_type):
+            raise AbsorberFileError(path, prefix + key, value, f"must be of type {kind_type.__name__}")
+        problem = check(value) if check else None
+        if problem:
+            raise AbsorberFileError(path, prefix + key, value, problem)
+    return data
+
+
+def absorber_from_dict(data, path="<dict>", model=None) -> PbmvaDesign | TmdDesign:
+    """A design from its JSON form, checked key by key.
+
+    Stored rotor inertias, energy swings and stiffnesses must match the ones eq. 11 and
+    the spring formulas give for the stored amplitude (they are derived, not free).
+
+    Raises
+    ------
+    AbsorberFileError
+        Naming file, key and value of the first problem.
+    """
+    kind = data.get("type") if isinstance(data, dict) else None
+    if kind not in ("pbmva", "tmd"):
+        raise AbsorberFileError(path, "type", kind, "must be 'pbmva' or 'tmd'")
+    data = _checked(path, kind, dict(data), "")
+    if model is not None and data["shaft"] not in model.drivetrain.shafts:
+        raise AbsorberFileError(path, "shaft", data["shaft"],
+                                f"not a shaft of model {model.name!r} (shafts: {model.drivetrain.shafts})")
+    if kind == "tmd":
+        return TmdDesign(data["shaft"], data["inertia_kg_m2"], data["stiffness_Nm_per_rad"],
+                         data["damping_Nms_per_rad"], data.get("variant", DEN_HARTOG))
+    springs = [_checked(path, "spring", dict(s), f"springs[{i}]") for i, s in enumerate(data["springs"])]
+    if not springs:
+        raise AbsorberFileError(path, "springs", [], "needs at least one spring")
+    orders = [s["pole_pairs"] for s in springs]
+    for i, n in enumerate(orders):
+        if orders.index(n) != i:
+            raise AbsorberFileError(path, f"springs[{i}].pole_pairs", n, "a second spring of the same order")
+    design = PbmvaDesign.from_parameters(data["shaft"], orders, [s["amplitude_Nm"] for s in springs],
+                                         [s["phase_rad"] for s in springs],
+                                         data.get("aspect_ratio", DEFAULT_ASPECT_RATIO),
+                                         data.get("include_rotor_inertia", True))
+    for i, (stored, sized) in enumerate(zip(springs, design.springs)):
+        for key, value in (("rotor_inertia_kg_m2", sized.rotor_inertia), ("energy_swing_J", sized.energy_swing),
+                           ("stiffness_Nm_per_rad", sized.stiffness)):
+            if key in stored and not math.isclose(stored[key], value, rel_tol=_DERIVED_TOLERANCE, abs_tol=1e-12):
+                raise AbsorberFileError(path, f"springs[{i}].{key}", stored[key],
+                                        f"does not match the amplitude and order ({value:.6g} expected)")
+    return design
+
+
+def save_absorber(design: PbmvaDesign | TmdDesign, path, source: dict | None = None):
+    """Write a design to JSON atomically; ``source`` (provenance: model, reduction...) is kept."""
+    data = design.to_dict()
+    if source:
+        data["source"] = source
+    write_json(path, data)
+
+
+def read_absorber(path, model=None) -> PbmvaDesign | TmdDesign:
+    """Read and check an absorber JSON file (PBMVA or TMD); ``model`` checks the shaft."""
+    try:
+        with open(path) as f:
+            data = json.load(f)
+    except OSError as err:
+        raise AbsorberFileError(path, "(file)", str(path), f"cannot be read: {err.strerror}") from None
+    except json.JSONDecodeError as err:
+        raise AbsorberFileError(path, "(file)", f"line {err.lineno} column {err.colno}",
+                                f"not valid JSON: {err.msg}") from None
+    return absorber_from_dict(data, path, model)
+
+
+def load_absorber(path, model=None) -> tuple:
+    """Drivetrain elements of an absorber file, ready for ``plant.replace(add=...)``.
+
+    Example
+    -------
+    >>> import tempfile, os
+    >>> path = os.path.join(tempfile.mkdtemp(), "a.json")
+    >>> save_absorber(TmdDesign("fast", 0.9378, 4.638e6, 254.22, "paper"), path)
+    >>> load_absorber(path)[0].stiffness
+    4638000.0
+    """
+    return read_absorber(path, model).elements()

@@ -1,0 +1,359 @@
+"""Evaluations of PBMVA designs: the design problem, one simulation, and the on-disk log.
+
+One evaluation is one ``nominal`` scenario run of the plant with a set of magnetic
+springs. :class:`Evaluator` runs batches of them on a ``concurrent.futures`` executor,
+answers repeated designs from a cache, and appends every finished evaluation to a
+JSON-lines :class:`EvaluationLog` (flushed and fsynced), so an interrupted study keeps
+its work and a resumed one replays it without simulating again.
+
+Example
+-------
+>>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> problem = DesignProblem.from_model(load_model("models/wind_turbine.toml"))
+>>> original = simulate(problem, (), (), ())
+>>> record = simulate(problem, (25,), (600.0,), (-1.8,))  # 600 Nm, -1.8 rad
+>>> record["metrics"]["contact_force_p2p_N"] < 0.9 * original["metrics"]["contact_force_p2p_N"]
+True
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import hashlib
+import inspect
+import json
+import math
+import os
+import signal
+import threading
+import time
+from concurrent.futures import as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..drivetrain import components as c
+from .designs import PbmvaDesign
+from ..drivetrain.builder import SolverError
+from ..drivetrain.gear_pair import resolve_meshes
+from ..drivetrain.scenarios import nominal
+from ..drivetrain.settings import RPM, ControllerSettings, OperatingPoint, SolverSettings
+
+COSTS = {"contact_force_p2p": "contact_force_p2p_N", "transmitted_torque_p2p": "transmitted_torque_p2p_Nm",
+         "contact_force_rms": "contact_force_rms_N"}
+"""Cost names -> the window metric of the first mesh they minimise."""
+
+_KEPT_METRICS = (*COSTS.values(), "contact_force_mean_N", "contact_loss_fraction")
+
+
+@dataclass(frozen=True)
+class DesignProblem:
+    """What an evaluation simulates: plant, operating point and how springs are sized.
+
+    Parameters
+    ----------
+    plant : Drivetrain
+        Gears and inertias without drives, loads or the absorber being designed.
+    operating_point : OperatingPoint
+    controller : ControllerSettings
+    shaft : str
+        Shaft carrying the springs.
+    orders : tuple of int
+        Candidate orders; every evaluation records the contact-force harmonics at them.
+    aspect_ratio : float
+        k_AR of eq. 11 [-].
+    include_rotor_inertia : bool
+        Simulate the eq. 11 rotor inertias.
+    solver : SolverSettings
+    """
+
+    plant: c.Drivetrain
+    operating_point: OperatingPoint
+    controller: ControllerSettings
+    shaft: str
+    orders: tuple
+    aspect_ratio: float
+    include_rotor_inertia: bool
+    solver: SolverSettings = SolverSettings()
+
+    @classmethod
+    def from_model(cls, model, orders=None, *, speed_rpm=None, torque_Nm=None,
+                   include_rotor_inertia=None) -> DesignProblem:
+        """The problem of a model file's ``[absorber]``, optionally at another speed [rpm] or load [Nm]."""
+        op = model.operating_point
+        if speed_rpm is not None:
+            op = dataclasses.replace(op, speed=float(speed_rpm) * RPM)
+        if torque_Nm is not None:
+            op = dataclasses.replace(op, load_torque=float(torque_Nm))
+        ab = model.absorber
+        inertia = ab.include_rotor_inertia if include_rotor_inertia is None else bool(include_rotor_inertia)
+        return cls(model.drivetrain, op, model.controller, ab.shaft,
+                   tuple(ab.orders if orders is None else orders), ab.aspect_ratio, inertia)
+
+    def design(self, orders, amplitudes, phases) -> PbmvaDesign:
+        """The PBMVA of given orders [-], amplitudes [Nm] and phases [rad]."""
+        return PbmvaDesign.from_parameters(self.shaft, orders, amplitudes, phases, self.aspect_ratio,
+                                           self.include_rotor_inertia)
+
+    @property
+    def lever_arm(self) -> float:
+        """Torque on the absorber shaft per newton of contact force of the first mesh [m].
+
+        The driver's base radius, reflected through the speed ratio (power balance).
+        """
+        p = resolve_meshes(self.plant)[0]
+        return p.driver_radius * self.plant.speed_ratios(self.shaft)[p.driver_shaft]
+
+    @property
+    def fingerprint(self) -> str:
+        """Hash of everything that changes a simulation: logged records of another problem never match."""
+        return hashlib.sha256((repr(self) + _code_fingerprint()).encode()).hexdigest()[:16]
+
+
+@functools.cache
+def _code_fingerprint() -> str:
+    """Hash of the simulator's source: a resumed log never replays numbers of older code."""
+    from ..drivetrain import builder, components, gear_pair, modal, results, scenarios, settings, statics
+    from ..gears import mesh_stiffness
+
+    sources = (inspect.getsource(m) for m in (builder, components, gear_pair, mesh_stiffness, modal, results,
+                                              scenarios, settings, statics))
+    return hashlib.sha256("".join(sources).encode()).hexdigest()
+
+
+class _InterruptWatch:
+    """Notes a SIGINT during a simulation (in the main thread with a Python handler; else a no-op).
+
+    A Ctrl-C inside exudyn's solve comes back as a failed solve (a ``SolverError``), which
+    must not be logged as a failed design: :func:`simulate` raises ``KeyboardInterrupt``
+    instead when this saw the signal.
+    """
+
+    def __init__(self):
+        self.interrupted = False
+        self._previous = None
+
+    def _handler(self, signum, frame):
+        self.interrupted = True
+        self._previous(signum, frame)
+
+    def __enter__(self):
+        # an ignored or default SIGINT (not a Python handler) is left alone
+        if threading.current_thread() is threading.main_thread() and callable(signal.getsignal(signal.SIGINT)):
+            self._previous = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+
+
+def simulate(problem: DesignProblem, orders, amplitudes, phases) -> dict:
+    """One nominal-scenario run with the given springs (runs in a worker process).
+
+    Returns
+    -------
+    dict
+        JSON-ready record: ``orders``, ``amplitudes_Nm``, ``phases_rad``, ``metrics`` (the
+        window metrics of :data:`COSTS` and the mean force [N]), ``harmonics_N`` (per
+        candidate order ``[A cos(phi), A sin(phi)]`` of the contact force, i.e. its
+        ``sin(n theta)`` and ``cos(n theta)`` coefficients in the absorber shaft's angle),
+        ``simulation_time_s`` and ``error`` (the cause of a failed solve, whose metrics are
+        infinite and which adds ``error_time_s``, or of a failed order analysis, whose
+        harmonics are None).
+    """
+    start = time.perf_counter()
+    record = {"orders": [int(n) for n in orders], "amplitudes_Nm": [float(a) for a in amplitudes],
+              "phases_rad": [float(p) for p in phases], "error": None}
+    plant = problem.plant
+    if record["orders"]:
+        plant = plant.replace(add=problem.design(orders, amplitudes, phases).elements())
+    try:
+        with _InterruptWatch() as watch:
+            r = nominal(plant, problem.operating_point, problem.controller, problem.solver)
+    except SolverError as err:
+        if watch.interrupted:
+            raise KeyboardInterrupt from err
+        record.update(metrics={k: math.inf for k in _KEPT_METRICS}, harmonics_N=None, error=err.cause,
+                      error_time_s=err.time)
+    else:
+        metrics = r.metrics(orders=problem.orders)
+        record.update(metrics={k: metrics[k] for k in _KEPT_METRICS}, harmonics_N=None)
+        try:
+            spectrum = r.order_amplitudes(r.contact_force[r.mesh.name], problem.orders, problem.shaft)
+        except ValueError as err:  # the shaft did not turn whole revolutions (held by a spring)
+            record["error"] = f"no order analysis: {err}"
+        else:
+            record["harmonics_N"] = [[a * math.cos(p), a * math.sin(p)]
+                                     for a, p in zip(spectrum.amplitude.tolist(), spectrum.phase.tolist())]
+    record["simulation_time_s"] = time.perf_counter() - start
+    return record
+
+
+def design_key(orders, amplitudes, phases) -> str:
+    """Cache key of a design: exact floats, so a replayed optimizer path hits it."""
+    return json.dumps([[int(n) for n in orders], [float(a) for a in amplitudes], [float(p) for p in phases]])
+
+
+def record_key(record) -> str:
+    """:func:`design_key` of a logged record."""
+    return design_key(record["orders"], record["amplitudes_Nm"], record["phases_rad"])
+
+
+class EvaluationLog:
+    """Append-only JSON-lines log of evaluations, one record a line, and its cache.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The log file; without it the cache lives in memory only.
+    fingerprint : str
+        :attr:`DesignProblem.fingerprint`; records of other problems are not used.
+    resume : bool
+        Keep an existing file and load its records; otherwise start it afresh.
+
+    Attributes
+    ----------
+    cache : dict
+        :func:`design_key` -> record, of this problem.
+    loaded : frozenset
+        Keys that came from the file when it was opened.
+    """
+
+    def __init__(self, path=None, fingerprint: str = "", resume: bool = False):
+        self.path = None if path is None else Path(path)
+        self.fingerprint = fingerprint
+        self.cache = {}
+        self.loaded = frozenset()
+        self._file = None
+        if self.path is None:
+            return
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        if resume and self.path.exists():
+            self.cache = {record_key(r): r for r in read_log(self.path) if r.get("problem") == fingerprint}
+            self.loaded = frozenset(self.cache)
+        self._file = open(self.path, "a" if resume else "w")
+
+    def append(self, record: dict):
+        """Store a record, on disk before this returns (flush + fsync)."""
+        record = dict(record, problem=self.fingerprint)
+        self.cache[record_key(record)] = record
+        if self._file is not None:
+            self._file.write(json.dumps(record) + "\n")
+            self._file.flush()
+            os.fsync(self._file.fileno())
+
+    def close(self):
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def read_log(path) -> list:
+    """Records of a log file; a last line cut short by a crash is skipped."""
+    records = []
+    with open(path) as f:
+        for line in f:
+            try:
+                records.append(json.loads(line))
+            except json.JSONDecodeError:
+                continue
+    return records
+
+
+class Stopped(Exception):
+    """Raised in the optimizer threads once the study is being stopped."""
+
+
+class Evaluator:
+    """Runs batches of designs on an executor, through the log's cache.
+
+    Parameters
+    ----------
+    problem : DesignProblem
+    log : EvaluationLog
+    executor : concurrent.futures.Executor, optional
+        Where simulations run (any object with ``submit``); inline without one.
+    progress : tqdm-like, optional
+        Gets ``update(1)`` per evaluation and the best cost as postfix.
+    on_evaluation : callable, optional
+        Called with each newly simulated record after it was logged; an exception it
+        raises (e.g. ``KeyboardInterrupt``) stops the study.
+    cost : str
+        Name in :data:`COSTS` shown as the best so far.
+
+    Thread safe: the optimizers of several configurations share one evaluator.
+    """
+
+    def __init__(self, problem, log, executor=None, progress=None, on_evaluation=None,
+                 cost="contact_force_p2p"):
+        self.problem, self.log, self.executor = problem, log, executor
+        self.progress, self.on_evaluation = progress, on_evaluation
+        self.cost_name, self.metric = cost, COSTS[cost]
+        self.simulations = 0
+        self.cache_hits = 0
+        self._best = math.inf
+        self._lock = threading.Lock()
+        self._stopped = threading.Event()
+        self._pending = set()
+
+    def evaluate(self, designs) -> list:
+        """Records of ``designs``, each ``(orders, amplitudes, phases)``, in that order."""
+        if self._stopped.is_set():
+            raise Stopped
+        keys = [design_key(*d) for d in designs]
+        with self._lock:
+            todo = {k: d for k, d in zip(keys, designs) if k not in self.log.cache}
+            for k in keys:
+                if k not in todo:
+                    self.cache_hits += 1
+                    self._tick(self.log.cache[k])
+        if self.executor is None:
+            for d in todo.values():
+                self._finish(simulate(self.problem, *d))
+        elif todo:
+            futures = [self.executor.submit(simulate, self.problem, *d) for d in todo.values()]
+            with self._lock:
+                self._pending.update(futures)
+            try:
+                for future in as_completed(futures):
+                    self._finish(future.result())
+            finally:
+                for future in futures:
+                    future.cancel()
+                with self._lock:
+                    self._pending.difference_update(futures)
+        return [self.log.cache[k] for k in keys]
+
+    def cost(self, record) -> float:
+        """The record's cost metric (``inf`` for a failed solve)."""
+        return record["metrics"][self.metric]
+
+    def stop(self):
+        """Make every further :meth:`evaluate` raise :class:`Stopped`; cancel what has not started."""
+        self._stopped.set()
+        with self._lock:
+            pending = list(self._pending)
+        for future in pending:
+            future.cancel()
+
+    def _finish(self, record):
+        with self._lock:
+            self.log.append(record)
+            self.simulations += 1
+            self._tick(record)
+        if self.on_evaluation is not None:
+            self.on_evaluation(record)
+
+    def _tick(self, record):
+        if self.progress is None:
+            return
+        self._best = min(self._best, self.cost(record))
+        self.progress.set_postfix_str(f"best {self._best:.6g}", refresh=False)
+        self.progress.update(1)

@@ -1,0 +1,344 @@
+"""PBMVA design by optimization over order configurations (paper sec. 3, Fig. 6, Table 3).
+
+For each configuration (a set of spring orders) the amplitudes and phases minimise a
+cost of the ``nominal`` scenario, by default the contact-force peak-to-peak, from the hot
+start (:mod:`~pbmva_exudyn.absorbers.hot_start`). The decision variables are scaled: amplitude
+``A / max_amplitude`` in [0, 1] and phase ``(phi - phi_start) / pi`` in [-1, 1], a full
+turn centred on the start, so every backend sees a box and the phase needs no wrap.
+
+Independent evaluations run in parallel: the configurations (one optimizer thread each,
+simulations on the executor), DE generations and NOMAD blocks. The optimizers are
+deterministic for a seed and every evaluation is logged as it finishes, so a resumed
+run replays the logged path and simulates only new points.
+
+Example
+-------
+>>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> result = optimize(load_model("models/wind_turbine.toml"), combinations=[(25,)], budget=30,
+...                   progress=False)  # doctest: +SKIP
+>>> result.configurations[0].reduction_percent  # doctest: +SKIP
+44.2
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import time
+from concurrent.futures import FIRST_EXCEPTION, CancelledError, ThreadPoolExecutor, wait
+from dataclasses import dataclass, field
+
+import numpy as np
+from tqdm import tqdm
+
+from . import backends
+from .designs import PbmvaDesign
+from ..drivetrain.builder import SolverError
+from .evaluation_log import DesignProblem, EvaluationLog, Evaluator, Stopped, design_key, record_key
+from .design_options import check_options, check_orders, configurations
+from .hot_start import InfluenceMap, fourier_start, influence_map, probe_designs
+from ..parallel import make_executor
+from .starts import start_designs
+
+DEFAULT_BUDGET = 120
+"""Evaluations per configuration by default [-]."""
+
+
+_KEY_DECIMALS = 12
+"""Scaled variables are rounded to this many decimals (6e-9 Nm, 3e-12 rad) before evaluation."""
+
+
+class BudgetExhausted(Exception):
+    """The configuration has used its evaluation budget."""
+
+
+@dataclass
+class ConfigurationResult:
+    """The optimized PBMVA of one configuration.
+
+    Attributes
+    ----------
+    orders : tuple of int
+    design : PbmvaDesign
+    cost : float
+        Cost of the design [N or Nm].
+    original_cost : float
+        Cost of the original system [N or Nm].
+    metrics : dict
+        Window metrics of the design (contact force p2p [N], ...).
+    starts : dict
+        The analytic hot starts ``"influence"`` / ``"fourier"`` ->
+        ``{"design", "cost", "reduction_percent"}``.
+    evaluations : int
+        Distinct designs the optimizer asked for (the budget counts these) [-].
+    simulations : int
+        Of those, the ones simulated in this run (the rest came from the log) [-].
+    wall_time_s : float
+        Of this configuration alone [s].
+    message : str
+        Which start the backend began from and how it ended.
+    start_count : int
+        Start designs evaluated before the backend (:func:`start_designs`) [-].
+    """
+
+    orders: tuple
+    design: PbmvaDesign
+    cost: float
+    original_cost: float
+    metrics: dict
+    starts: dict
+    evaluations: int
+    simulations: int
+    wall_time_s: float
+    message: str
+    start_count: int = 0
+
+    @property
+    def reduction_percent(self) -> float:
+        """``100 (1 - cost / original_cost)`` [%]."""
+        return reduction(self.cost, self.original_cost)
+
+
+@dataclass
+class OptimizationResult:
+    """All configurations of one study, with the original system and the influence map.
+
+    ``simulations`` counts the runs simulated by this call, ``cache_hits`` the evaluations
+    answered from the log (a resumed run) or repeated within the run.
+    """
+
+    problem: DesignProblem
+    cost_name: str
+    original_cost: float
+    original_metrics: dict
+    influence: InfluenceMap
+    configurations: list = field(default_factory=list)
+    simulations: int = 0
+    cache_hits: int = 0
+    wall_time_s: float = 0.0
+
+    @property
+    def best(self) -> ConfigurationResult:
+        """The configuration with the lowest cost."""
+        return min(self.configurations, key=lambda r: r.cost)
+
+
+def reduction(cost, original_cost) -> float:
+    """Ripple reduction ``100 (1 - cost / original)`` [%]."""
+    return 100.0 * (1.0 - cost / original_cost)
+
+
+class _Objective:
+    """Scaled variables -> cost / original cost for one configuration; keeps the best and the budget."""
+
+    def __init__(self, evaluator, orders, start_phases, max_amplitude, original_cost, budget):
+        self.evaluator, self.orders, self.start_phases = evaluator, orders, start_phases
+        self.max_amplitude, self.original_cost, self.budget = max_amplitude, original_cost, budget
+        self.seen = set()
+        self.best_cost, self.best_record = math.inf, None
+
+    def physical(self, x):
+        """``(orders, amplitudes [Nm], phases [rad])`` of scaled ``x``."""
+        # scipy's DE hands x0 back through its own scaling, an ulp off: rounding keeps the cache key
+        x = np.round(np.asarray(x, dtype=float), _KEY_DECIMALS)
+        amplitudes = tuple(float(np.clip(a, 0.0, 1.0)) * self.max_amplitude for a in x[0::2])
+        phases = tuple(math.remainder(p0 + math.pi * float(u), 2.0 * math.pi)
+                       for p0, u in zip(self.start_phases, x[1::2]))
+        return self.orders, amplitudes, phases
+
+    def scaled(self, amplitudes, phases=None):
+        """Scaled vector of amplitudes [Nm] and phases [rad] (default: the start phases)."""
+        phases = self.start_phases if phases is None else phases
+        return np.ravel([[a / self.max_amplitude, math.remainder(p - p0, 2.0 * math.pi) / math.pi]
+                         for a, p, p0 in zip(amplitudes, phases, self.start_phases)])
+
+    def map(self, xs):
+        designs = [self.physical(x) for x in xs]
+        keys = [design_key(*d) for d in designs]
+        new = [k for k in dict.fromkeys(keys) if k not in self.seen]
+        allowed = self.seen | set(new[:self.budget - len(self.seen)])
+        designs = [d for d, k in zip(designs, keys) if k in allowed]
+        records = self.evaluator.evaluate(designs)
+        self.seen = allowed
+        for r in records:
+            cost = self.evaluator.cost(r)
+            if self.best_record is None or cost < self.best_cost:
+                self.best_cost, self.best_record = cost, r
+        if len(designs) < len(keys):
+            raise BudgetExhausted
+        return [self.evaluator.cost(r) / self.original_cost for r in records]
+
+    def __call__(self, x):
+        return self.map([x])[0]
+
+
+def _progress_bar(enabled, total):
+    return tqdm(total=total, unit="eval", desc="PBMVA design", file=sys.stderr, dynamic_ncols=True,
+                disable=not (enabled and sys.stderr.isatty()))
+
+
+def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", budget: int | None = None,
+             seed: int = 0, tolerance: float = 1e-3, cost: str = "contact_force_p2p", workers=1,
+             log_path=None, resume: bool = False, progress: bool = True, hot_start: str = "influence",
+             max_amplitude: float | None = None, include_rotor_inertia: bool | None = None,
+             speed_rpm: float | None = None, torque_Nm: float | None = None,
+             on_evaluation=None) -> OptimizationResult:
+    """Optimize a PBMVA for every configuration of candidate orders.
+
+    Parameters
+    ----------
+    model : Model
+        A loaded model file; its ``[absorber]`` gives shaft, orders, k_AR, amplitude bound
+        and the rotor-inertia switch.
+    orders : sequence of int, optional
+        Candidate orders [-] (default: the model's).
+    combinations : str or sequence
+        See :func:`~pbmva_exudyn.absorbers.design_options.configurations`.
+    backend : {"scipy", "scipy-de", "nomad"}
+        Nelder-Mead with restarts, differential evolution, or NOMAD 4.
+    budget : int, optional
+        Distinct evaluations per configuration [-] (default
+        :data:`~pbmva_exudyn.absorbers.optimization.DEFAULT_BUDGET`).
+    seed : int
+    tolerance : float
+        Convergence tolerance, scaled variables and relative cost [-].
+    cost : {"contact_force_p2p", "transmitted_torque_p2p", "contact_force_rms"}
+    workers : int or concurrent.futures.Executor
+        1: everything in this process; N > 1: a process pool of N; or any executor
+        (e.g. dask's ``client.getmake_executor()``).
+    log_path : str or Path, optional
+        JSON-lines evaluation log.
+    resume : bool
+        Continue from the records in ``log_path`` instead of starting it afresh.
+    progress : bool
+        tqdm bar on stderr (only when stderr is a terminal).
+    hot_start : {"influence", "fourier"}
+        Start of the optimizers; both starts are evaluated and reported.
+    max_amplitude : float, optional
+        Amplitude bound [Nm] (default: the model's).
+    include_rotor_inertia : bool, optional
+        Simulate the eq. 11 rotor inertias (default: the model's).
+    speed_rpm, torque_Nm : float, optional
+        Operating point other than the model's [rpm], [Nm].
+    on_evaluation : callable, optional
+        ``on_evaluation(record)`` after each new simulation is logged; raising stops the run.
+
+    Returns
+    -------
+    OptimizationResult
+
+    Raises
+    ------
+    OptionError
+        (a ValueError) for a bad option, before anything is simulated.
+    KeyboardInterrupt
+        When interrupted; the log keeps every finished evaluation.
+    """
+    start_time = time.perf_counter()
+    budget = DEFAULT_BUDGET if budget is None else budget
+    max_amplitude = model.absorber.max_amplitude if max_amplitude is None else max_amplitude
+    check_options(backend, budget, seed, cost, tolerance, workers, max_amplitude, hot_start, speed_rpm, torque_Nm)
+    orders = check_orders(model.absorber.orders if orders is None else orders)
+    confs = configurations(orders, combinations)
+    problem = DesignProblem.from_model(model, orders, speed_rpm=speed_rpm, torque_Nm=torque_Nm,
+                                       include_rotor_inertia=include_rotor_inertia)
+    options = backends.BackendOptions(seed=int(seed), tolerance=float(tolerance))
+    executor, own_pool = make_executor(workers)
+    total = 1 + 2 * len(orders) + len(confs) * (1 + budget)
+    with EvaluationLog(log_path, problem.fingerprint, resume) as log, _progress_bar(progress, total) as bar, \
+            backends.python_sigint():
+        evaluator = Evaluator(problem, log, executor, bar, on_evaluation, cost)
+        try:
+            result = _study(evaluator, problem, confs, backend, budget, max_amplitude, hot_start, options)
+        except BaseException:
+            evaluator.stop()
+            raise
+        finally:
+            if own_pool:
+                executor.shutdown(wait=True, cancel_futures=True)
+    result.simulations, result.cache_hits = evaluator.simulations, evaluator.cache_hits
+    result.wall_time_s = time.perf_counter() - start_time
+    return result
+
+
+def _levels(confs):
+    """Configurations grouped by size, smallest first: a level may start from the ones below."""
+    sizes = sorted({len(conf) for conf in confs})
+    return [[conf for conf in confs if len(conf) == size] for size in sizes]
+
+
+def _study(evaluator, problem, confs, backend, budget, max_amplitude, hot_start, options):
+    original = evaluator.evaluate([((), (), ())])[0]
+    original_cost = evaluator.cost(original)
+    if not math.isfinite(original_cost):
+        raise SolverError(original["error_time_s"], f"the original system: {original['error']}")
+    influence = influence_map(problem, original, evaluator.evaluate(probe_designs(problem, original, max_amplitude)))
+    result = OptimizationResult(problem, evaluator.cost_name, original_cost, original["metrics"], influence)
+    designed = {}
+
+    def one(conf):
+        t0 = time.perf_counter()
+        analytic = {"influence": influence.start(conf, max_amplitude),
+                    "fourier": fourier_start(problem, original, conf, max_amplitude)}
+        references = dict(zip(analytic, evaluator.evaluate([(conf, *s) for s in analytic.values()])))
+        starts = start_designs(conf, analytic[hot_start], max_amplitude, designed)
+        objective = _Objective(evaluator, conf, starts["hot_start"][1], max_amplitude, original_cost, budget)
+        names = list(starts)
+        try:
+            costs = objective.map([objective.scaled(*starts[name]) for name in names])
+        except BudgetExhausted:
+            message, chosen = "budget spent on the starts", None
+        else:
+            chosen = names[int(np.argmin(costs))]
+            # centred on the chosen start as it was evaluated, so the phase box is a full turn
+            # around it and the backend's first call is a cache hit
+            _, amplitudes, objective.start_phases = objective.physical(objective.scaled(*starts[chosen]))
+            x0 = objective.scaled(amplitudes)
+            options_conf = dataclasses.replace(options, amplitude_mask=(True, False) * len(conf))
+            try:
+                message = backends.run(backend, objective, x0, [0.0, -1.0] * len(conf), [1.0, 1.0] * len(conf),
+                                       options_conf)
+            except BudgetExhausted:
+                message = "budget spent"
+        # the best of every evaluation of this configuration, never the optimizer's last point
+        best = min([objective.best_record, *references.values()], key=lambda r: (evaluator.cost(r), record_key(r)))
+        designed[conf] = (tuple(best["amplitudes_Nm"]), tuple(best["phases_rad"]))
+        keys = objective.seen | {record_key(r) for r in references.values()}
+        return ConfigurationResult(
+            conf, _design(problem, best), evaluator.cost(best), original_cost, best["metrics"],
+            {k: {"design": _design(problem, r), "cost": evaluator.cost(r),
+                 "reduction_percent": reduction(evaluator.cost(r), original_cost)} for k, r in references.items()},
+            len(objective.seen), len(keys - evaluator.log.loaded), time.perf_counter() - t0,
+            f"from {chosen}: {message}" if chosen else message, len(starts))
+
+    for level in _levels(confs):
+        if evaluator.executor is None or len(level) == 1:
+            done = [one(conf) for conf in level]
+        else:
+            done = _in_threads(one, level, evaluator)
+        result.configurations += done
+    order = {conf: i for i, conf in enumerate(confs)}
+    result.configurations.sort(key=lambda r: order[r.orders])
+    return result
+
+
+def _design(problem, record):
+    return problem.design(record["orders"], record["amplitudes_Nm"], record["phases_rad"])
+
+
+def _in_threads(function, items, evaluator):
+    """``[function(item) for item in items]``, one thread each; the first failure stops them all."""
+    with ThreadPoolExecutor(len(items), thread_name_prefix="pbmva-configuration") as threads:
+        futures = [threads.submit(function, item) for item in items]
+        try:
+            wait(futures, return_when=FIRST_EXCEPTION)
+        except BaseException:  # interrupted while waiting
+            evaluator.stop()
+            raise
+        if any(f.done() and f.exception() is not None for f in futures):
+            evaluator.stop()
+            wait(futures)
+            errors = [f.exception() for f in futures if f.exception() is not None]
+            raise next((e for e in errors if not isinstance(e, (Stopped, CancelledError))), errors[0])
+        return [f.result() for f in futures]

@@ -1,0 +1,262 @@
+"""Drivetrain elements and the :class:`Drivetrain` graph that holds them.
+
+The drives and loads (:mod:`pbmva_exudyn.drivetrain.drives`) and the absorber elements
+(:mod:`pbmva_exudyn.drivetrain.absorber_elements`) live in modules of their own and are named here too,
+so that every element of a description is ``components.X``.
+
+Everything here is a plain, frozen dataclass in SI units: no exudyn inside. A shaft is a
+name; every element that names the same shaft is joined rigidly to it, so a shaft is one
+rotational degree of freedom. A flexible shaft is two shafts joined by a
+:class:`ShaftSpring`. Angles are positive in each shaft's own direction of rotation.
+
+Example
+-------
+>>> from pbmva_exudyn.gears.geometry import GearGeometry
+>>> pinion = Gear("pinion", "fast", GearGeometry(teeth=25, module=0.008, face_width=0.02))
+>>> wheel = Gear("wheel", "slow", GearGeometry(teeth=120, module=0.008, face_width=0.02))
+>>> dt = Drivetrain("pair", (pinion, wheel, GearMesh("mesh", "pinion", "wheel", 0.707),
+...                          Inertia("generator", "fast", 1.0), Inertia("rotor", "slow", 85.0)))
+>>> round(dt.shaft_inertia("slow"), 2)
+97.84
+"""
+
+from __future__ import annotations
+
+__all__ = ["Inertia", "Gear", "ShaftSpring", "GearMesh", "DAMPING_BASES", "SpeedProfile", "SpeedSource",
+           "SpeedController", "LoadTorque", "MagneticSpring", "ActiveRippleCancellation", "TunedMassDamper",
+           "Element", "Drivetrain"]
+
+import dataclasses
+from dataclasses import dataclass, field
+
+from .absorber_elements import ActiveRippleCancellation, MagneticSpring, TunedMassDamper
+from .drives import LoadTorque, SpeedController, SpeedProfile, SpeedSource
+from ..gears.geometry import GearGeometry
+
+
+@dataclass(frozen=True)
+class Inertia:
+    """A rigid rotating inertia on a shaft (generator rotor, hub, coupling...).
+
+    Parameters
+    ----------
+    name : str
+    shaft : str
+    inertia : float
+        Polar moment of inertia [kg m^2].
+    """
+
+    name: str
+    shaft: str
+    inertia: float
+
+
+@dataclass(frozen=True)
+class Gear:
+    """A spur or helical gear on a shaft.
+
+    Parameters
+    ----------
+    name, shaft : str
+    geometry : GearGeometry
+    inertia : float, optional
+        Blank inertia [kg m^2]; by default from the geometry (solid disc of pitch radius).
+    """
+
+    name: str
+    shaft: str
+    geometry: GearGeometry
+    inertia: float | None = None
+
+    @property
+    def blank_inertia(self) -> float:
+        """Inertia used in the model [kg m^2]."""
+        return self.geometry.blank_inertia() if self.inertia is None else self.inertia
+
+
+@dataclass(frozen=True)
+class ShaftSpring:
+    """Torsional spring-damper between two shafts (a flexible shaft section).
+
+    Parameters
+    ----------
+    name, shaft_a, shaft_b : str
+    stiffness : float
+        [Nm/rad]
+    damping : float
+        [Nms/rad]
+    """
+
+    name: str
+    shaft_a: str
+    shaft_b: str
+    stiffness: float
+    damping: float = 0.0
+
+
+@dataclass(frozen=True)
+class GearMesh:
+    """Contact between two gears with Cai-Hayashi time-varying stiffness.
+
+    The contact force along the line of action is
+    ``F = max(0, K_m(theta) delta + c d(delta)/dt)`` with
+    ``delta = rb_driver theta_driver - rb_driven theta_driven - backlash``.
+
+    Parameters
+    ----------
+    name : str
+    driver, driven : str
+        Gear names; the driver's mesh phase ``z theta`` sets the stiffness.
+    damping_ratio : float
+        Mesh damping ratio zeta [-]; ``c = 2 zeta sqrt(K_ave m_eq)``.
+    damping_basis : {"gear_pair", "shafts"}
+        Which inertias form the ``m_eq`` of the damping. ``"gear_pair"`` (default, the
+        paper's reading): the two gear blanks alone, so ``zeta`` is the damping ratio of the
+        one-degree-of-freedom gear pair and ``c`` does not change when shaft, generator or
+        absorber inertias are added. ``"shafts"``: all inertia rigidly joined to each gear,
+        so ``zeta`` is the ratio of the mesh mode of the whole drivetrain.
+    contact_ratio : float, optional
+        Overrides the contact ratio from geometry [-].
+    basic_rack_factor : float, optional
+        ISO 6336 C_B; by default from the gears' dedendum and pressure angle.
+    theoretical_factor : float
+        ISO 6336 C_M [-].
+    blank_factor : float
+        ISO 6336 C_R [-] (1 for solid blanks).
+    backlash : float
+        Gap along the line of action before the flanks touch [m].
+    constant_stiffness : bool
+        Use K_ave instead of K_m(theta) (analytic checks, ripple-free reference).
+    """
+
+    name: str
+    driver: str
+    driven: str
+    damping_ratio: float
+    contact_ratio: float | None = None
+    basic_rack_factor: float | None = None
+    theoretical_factor: float = 0.8
+    blank_factor: float = 1.0
+    backlash: float = 0.0
+    constant_stiffness: bool = False
+    damping_basis: str = "gear_pair"
+
+    def __post_init__(self):
+        if self.damping_basis not in DAMPING_BASES:
+            raise ValueError(f"mesh {self.name!r}: damping_basis must be one of {DAMPING_BASES}, "
+                             f"got {self.damping_basis!r}")
+
+
+DAMPING_BASES = ("gear_pair", "shafts")
+"""Readings of the mesh damping ratio, see :class:`GearMesh`."""
+
+
+Element = (Inertia | Gear | ShaftSpring | GearMesh | SpeedSource | SpeedController | LoadTorque
+           | MagneticSpring | ActiveRippleCancellation | TunedMassDamper)
+_ELEMENTS_ON_SHAFT = (Inertia, Gear, SpeedSource, SpeedController, LoadTorque, MagneticSpring,
+                      ActiveRippleCancellation, TunedMassDamper)
+
+
+@dataclass(frozen=True)
+class Drivetrain:
+    """A graph of shafts (rigid inertia groups) and the elements between them.
+
+    Parameters
+    ----------
+    name : str
+    elements : tuple
+        Any of the element classes of this module, each with a unique name.
+    description : str
+    """
+
+    name: str
+    elements: tuple = ()
+    description: str = ""
+    _by_name: dict = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        by_name = {}
+        for element in self.elements:
+            if element.name in by_name:
+                raise ValueError(f"drivetrain {self.name!r}: element name {element.name!r} is used twice")
+            by_name[element.name] = element
+        object.__setattr__(self, "_by_name", by_name)
+        for mesh in self.of_type(GearMesh):
+            for gear in (mesh.driver, mesh.driven):
+                if not isinstance(by_name.get(gear), Gear):
+                    raise ValueError(f"mesh {mesh.name!r}: {gear!r} is not a gear of the drivetrain")
+        shafts = set(self.shafts)
+        for e in self.of_type(*_ELEMENTS_ON_SHAFT):
+            if e.shaft not in shafts:
+                raise ValueError(f"{type(e).__name__} {e.name!r}: shaft {e.shaft!r} carries no inertia")
+        for spring in self.of_type(ShaftSpring):
+            for shaft in (spring.shaft_a, spring.shaft_b):
+                if shaft not in shafts:
+                    raise ValueError(f"shaft spring {spring.name!r}: shaft {shaft!r} carries no inertia")
+
+    def __getitem__(self, name: str):
+        return self._by_name[name]
+
+    def of_type(self, *types) -> list:
+        """Elements of the given classes, in model order."""
+        return [e for e in self.elements if isinstance(e, types)]
+
+    @property
+    def shafts(self) -> list[str]:
+        """Shaft names in order of first appearance."""
+        names = [e.shaft for e in self.elements if isinstance(e, (Inertia, Gear))]
+        return list(dict.fromkeys(names))
+
+    def shaft_inertia(self, shaft: str, include_absorbers: bool = True) -> float:
+        """Inertia rigidly joined to a shaft [kg m^2] (gear blanks, inertias, spring rotors)."""
+        total = sum(e.inertia for e in self.of_type(Inertia) if e.shaft == shaft)
+        total += sum(g.blank_inertia for g in self.of_type(Gear) if g.shaft == shaft)
+        if include_absorbers:
+            total += sum(s.rotor_inertia for s in self.of_type(MagneticSpring) if s.shaft == shaft)
+        return total
+
+    def speed_ratios(self, reference: str) -> dict[str, float]:
+        """Speed of every shaft over the speed of ``reference`` [-], from the gear graph.
+
+        Raises
+        ------
+        ValueError
+            If a shaft is not connected to ``reference`` by meshes or shaft springs.
+        """
+        links = {s: [] for s in self.shafts}
+        for mesh in self.of_type(GearMesh):
+            a, b = self[mesh.driver], self[mesh.driven]
+            ratio = a.geometry.base_radius / b.geometry.base_radius
+            links[a.shaft].append((b.shaft, ratio))
+            links[b.shaft].append((a.shaft, 1.0 / ratio))
+        for spring in self.of_type(ShaftSpring):
+            links[spring.shaft_a].append((spring.shaft_b, 1.0))
+            links[spring.shaft_b].append((spring.shaft_a, 1.0))
+        ratios, todo = {reference: 1.0}, [reference]
+        while todo:
+            shaft = todo.pop()
+            for other, ratio in links[shaft]:
+                if other not in ratios:
+                    ratios[other] = ratios[shaft] * ratio
+                    todo.append(other)
+        missing = [s for s in self.shafts if s not in ratios]
+        if missing:
+            raise ValueError(f"drivetrain {self.name!r}: shafts {missing} are not connected to {reference!r}")
+        return ratios
+
+    def reflected_inertia(self, reference: str, include_absorbers: bool = True) -> float:
+        """Total inertia seen at ``reference`` through the speed ratios [kg m^2]."""
+        ratios = self.speed_ratios(reference)
+        total = sum(self.shaft_inertia(s, include_absorbers) * r**2 for s, r in ratios.items())
+        total += sum(t.inertia * ratios[t.shaft] ** 2 for t in self.of_type(TunedMassDamper))
+        return total
+
+    def with_constant_stiffness(self) -> Drivetrain:
+        """A copy whose meshes all use K_ave (no ripple)."""
+        meshes = [dataclasses.replace(m, constant_stiffness=True) for m in self.of_type(GearMesh)]
+        return self.replace(add=meshes, remove_types=(GearMesh,))
+
+    def replace(self, *, add=(), remove_types=(), **changes) -> Drivetrain:
+        """A copy with elements added, elements of some classes removed, or fields changed."""
+        kept = tuple(e for e in self.elements if not isinstance(e, tuple(remove_types)))
+        return dataclasses.replace(self, elements=kept + tuple(add), **changes)

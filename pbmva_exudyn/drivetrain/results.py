@@ -1,0 +1,258 @@
+"""Simulation results: numpy arrays, metrics over the evaluation window, files and plots.
+
+Example
+-------
+>>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.scenarios import nominal
+>>> m = load_model("models/wind_turbine.toml")
+>>> r = nominal(m.drivetrain, m.operating_point, m.controller)
+>>> sorted(r.metrics())[:3]
+['contact_force_max_N', 'contact_force_mean_N', 'contact_force_min_N']
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import components as c
+from ..files import write_atomic, write_json
+from .gear_pair import MeshParameters
+
+
+@dataclass
+class Result:
+    """Time histories of one scenario run.
+
+    Attributes
+    ----------
+    scenario : str
+        ``"nominal"`` or ``"runup"``.
+    time : ndarray
+        [s]
+    angles, speeds : dict of ndarray
+        Per shaft (and TMD) [rad], [rad/s].
+    meshes : list of MeshParameters
+    contact_force : dict of ndarray
+        Per mesh [N].
+    transmission_error : dict of ndarray
+        ``rb_b theta_b - rb_a theta_a`` per mesh (paper eq. 1) [m].
+    transmitted_torque : dict of ndarray
+        Mesh torque on the driven gear ``rb_b F`` [Nm].
+    drive_torque : dict of ndarray
+        Torque of each motor or speed source on its shaft [Nm].
+    load_torque : dict of ndarray
+        Braking torque of each load [Nm].
+    absorber_torque : dict of ndarray
+        Per shaft: sum of the magnetic spring torques, plus the TMD reaction [Nm].
+    drive_shaft : str
+    window : (float, float)
+        Evaluation window [s].
+    settings : dict
+        Step, gains, operating point, solve time and the like (JSON-ready).
+    """
+
+    scenario: str
+    drivetrain: c.Drivetrain
+    time: np.ndarray
+    angles: dict
+    speeds: dict
+    meshes: list
+    contact_force: dict
+    transmission_error: dict
+    transmitted_torque: dict
+    drive_torque: dict
+    load_torque: dict
+    absorber_torque: dict
+    drive_shaft: str
+    window: tuple
+    settings: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_raw(cls, raw, system, scenario, drive_shaft, window, settings) -> Result:
+        """Derive forces and torques from a :class:`~pbmva_exudyn.drivetrain.builder.RawSolution`."""
+        dt: c.Drivetrain = system.drivetrain
+        t, q, w = raw.time, raw.angles, raw.speeds
+        force, te, torque = {}, {}, {}
+        for p in system.meshes:
+            a, b = p.driver_shaft, p.driven_shaft
+            force[p.name] = p.contact_force(q[a], q[b], w[a], w[b])
+            te[p.name] = p.driven_radius * q[b] - p.driver_radius * q[a]
+            torque[p.name] = p.driven_radius * force[p.name]
+        drive = dict(raw.source_torques)
+        for m in dt.of_type(c.SpeedController):
+            drive[m.name] = m.torque(t, q[m.shaft], w[m.shaft], m.gains(dt.reflected_inertia(m.shaft)),
+                                     system.initial.drive_torques.get(m.name, 0.0), system.initial.angles[m.shaft])
+        loads = {ld.name: ld.at(t) for ld in dt.of_type(c.LoadTorque)}
+        absorber = {}
+        for s in dt.of_type(c.MagneticSpring):
+            absorber[s.shaft] = absorber.get(s.shaft, 0.0) + s.torque(q[s.shaft])
+        for a in dt.of_type(c.ActiveRippleCancellation):
+            drive[a.name] = a.torque(q[a.shaft], w[a.shaft])
+        for d in dt.of_type(c.TunedMassDamper):
+            reaction = d.stiffness * (q[d.name] - q[d.shaft]) + d.damping * (w[d.name] - w[d.shaft])
+            absorber[d.shaft] = absorber.get(d.shaft, 0.0) + reaction
+        settings = dict(settings, steps=raw.steps, solve_time_s=raw.solve_time)
+        return cls(scenario, dt, t, q, w, list(system.meshes), force, te, torque, drive, loads, absorber,
+                   drive_shaft, tuple(window), settings)
+
+    @property
+    def mesh(self) -> MeshParameters:
+        """The first mesh (the only one of a single pair)."""
+        return self.meshes[0]
+
+    def in_window(self) -> np.ndarray:
+        """Boolean mask of the samples in the evaluation window."""
+        t0, t1 = self.window
+        return (self.time >= t0 - 1e-12) & (self.time <= t1 + 1e-12)
+
+    def switch_forces(self, mesh: str | None = None) -> np.ndarray:
+        """Contact force on both sides of the stiffness jumps inside the window [N]
+        (see :meth:`~pbmva_exudyn.drivetrain.gear_pair.MeshParameters.switch_forces`)."""
+        p = next(m for m in self.meshes if m.name == (mesh or self.mesh.name))
+        k = self.in_window()
+        a, b = p.driver_shaft, p.driven_shaft
+        return p.switch_forces(self.time[k], self.angles[a][k], self.angles[b][k], self.speeds[a][k],
+                               self.speeds[b][k])
+
+    def contact_loss_fraction(self, mesh: str | None = None) -> float:
+        """Share of the window with the teeth apart (F = 0) [-]."""
+        f = self.contact_force[mesh or self.mesh.name][self.in_window()]
+        return float(np.mean(f <= 0.0))
+
+    def order_amplitudes(self, signal, orders, shaft: str | None = None):
+        """Amplitudes and phases of ``orders`` of a windowed signal in a shaft's angle domain.
+
+        Returns
+        -------
+        OrderSpectrum
+            Sine convention: the signal holds ``amplitude sin(order theta + phase)``.
+        """
+        from ..signals.order_analysis import order_amplitudes
+
+        k = self.in_window()
+        shaft = shaft or self.drive_shaft
+        return order_amplitudes(self.time[k], np.asarray(signal)[k], self.angles[shaft][k], orders)
+
+    def metrics(self, mesh: str | None = None, orders=None) -> dict:
+        """Window metrics of the contact force and transmitted torque (JSON-ready, SI units)."""
+        name = mesh or self.mesh.name
+        k = self.in_window()
+        f, tq = self.contact_force[name][k], self.transmitted_torque[name][k]
+        p = next(m for m in self.meshes if m.name == name)
+        extremes = np.concatenate([f, self.switch_forces(name)])
+        p2p = float(np.ptp(extremes))
+        out = {
+            "contact_force_mean_N": float(f.mean()), "contact_force_p2p_N": p2p,
+            "contact_force_rms_N": float(np.sqrt(np.mean((f - f.mean()) ** 2))),
+            "contact_force_min_N": float(extremes.min()), "contact_force_max_N": float(extremes.max()),
+            "contact_force_p2p_sampled_N": float(np.ptp(f)),
+            "transmitted_torque_mean_Nm": float(tq.mean()), "transmitted_torque_p2p_Nm": p.driven_radius * p2p,
+            "transmission_error_p2p_m": float(np.ptp(self.transmission_error[name][k])),
+            "contact_loss_fraction": self.contact_loss_fraction(name),
+        }
+        if self.scenario == "nominal":
+            shaft = self.order_shaft(name)
+            orders = self.default_orders(name) if orders is None else orders
+            revolutions = (self.angles[shaft][k][-1] - self.angles[shaft][k][0]) / (2 * math.pi)
+            # a shaft trapped in an absorber's potential has no angle domain, and orders need
+            # at least one whole revolution of their shaft in the window
+            if np.all(np.diff(self.angles[shaft][k]) >= 0) and revolutions >= 1.0 - 1e-6:
+                spectrum = self.order_amplitudes(self.contact_force[name], orders, shaft)
+                out["order_amplitudes_N"] = {f"{o:g}": float(a) for o, a in zip(spectrum.orders, spectrum.amplitude)}
+            else:
+                out["order_amplitudes_N"] = None
+            out["order_shaft"] = shaft
+        return out
+
+    def order_shaft(self, mesh: str | None = None) -> str:
+        """Shaft whose revolutions count the orders of a mesh: the drive shaft when the mesh
+        orders are whole numbers there (a single stage), else the mesh's driver shaft."""
+        p = next(m for m in self.meshes if m.name == (mesh or self.mesh.name))
+        ratio = self.drivetrain.speed_ratios(self.drive_shaft)[p.driver_shaft]
+        return self.drive_shaft if float(p.driver_teeth * ratio).is_integer() else p.driver_shaft
+
+    def default_orders(self, mesh: str | None = None) -> list:
+        """The first three mesh orders per revolution of :meth:`order_shaft`."""
+        p = next(m for m in self.meshes if m.name == (mesh or self.mesh.name))
+        shaft = self.order_shaft(mesh)
+        first = p.driver_teeth * self.drivetrain.speed_ratios(shaft)[p.driver_shaft]
+        return [round(first * k, 9) for k in (1, 2, 3)]
+
+    def power_balance(self) -> dict:
+        """Mean powers over the window [W].
+
+        ``drive_in + parametric = load_out + dissipated + stored`` holds for an exact
+        solution. ``parametric`` is the work of the stiffness variation ``(1/2) dK/dt delta^2``:
+        the mesh force acts along the line of action only (as in the paper), so a stiffness
+        that changes with the mesh phase feeds energy into the vibration that no drive
+        torque supplies. ``stored`` is the change of kinetic and elastic energy.
+        """
+        k = self.in_window()
+        t = self.time[k]
+        duration = t[-1] - t[0]
+
+        def mean(x):
+            return float(np.trapezoid(np.broadcast_to(x, self.time.shape)[k], t) / duration)
+
+        def change(x):
+            return float((x[k][-1] - x[k][0]) / duration)
+
+        dt, q, w = self.drivetrain, self.angles, self.speeds
+        drive = sum(mean(self.drive_torque[d.name] * w[d.shaft])
+                    for d in dt.of_type(c.SpeedController, c.SpeedSource, c.ActiveRippleCancellation))
+        drive += sum(mean(s.torque(q[s.shaft]) * w[s.shaft]) for s in dt.of_type(c.MagneticSpring))
+        load = sum(mean(self.load_torque[ld.name] * w[ld.shaft]) for ld in dt.of_type(c.LoadTorque))
+        dissipated = parametric = stored = 0.0
+        for p in self.meshes:
+            a, b = p.driver_shaft, p.driven_shaft
+            rate = p.driver_radius * w[a] - p.driven_radius * w[b]
+            delta = p.deflection(q[a], q[b])
+            contact = self.contact_force[p.name] > 0
+            stiffness = p.stiffness(q[a])
+            elastic = np.where(contact, 0.5 * stiffness * delta**2, 0.0)
+            dissipated += mean(np.where(contact, p.damping * rate**2, 0.0))
+            parametric += change(elastic) - mean(np.where(contact, stiffness * delta * rate, 0.0))
+            stored += change(elastic)
+        for s in dt.of_type(c.ShaftSpring):
+            dissipated += mean(s.damping * (w[s.shaft_a] - w[s.shaft_b]) ** 2)
+            stored += change(0.5 * s.stiffness * (q[s.shaft_a] - q[s.shaft_b]) ** 2)
+        for d in dt.of_type(c.TunedMassDamper):
+            dissipated += mean(d.damping * (w[d.name] - w[d.shaft]) ** 2)
+            stored += change(0.5 * d.stiffness * (q[d.name] - q[d.shaft]) ** 2 + 0.5 * d.inertia * w[d.name] ** 2)
+        stored += sum(change(0.5 * dt.shaft_inertia(s) * w[s] ** 2) for s in dt.shafts)
+        return {"drive_in_W": drive, "parametric_W": parametric, "load_out_W": load,
+                "dissipated_W": dissipated, "stored_W": stored}
+
+    def summary(self) -> dict:
+        """Metrics plus the run's settings, as written to the JSON summary."""
+        return {"scenario": self.scenario, "model": self.drivetrain.name, **self.metrics(),
+                "window_s": list(self.window), **self.settings}
+
+    def arrays(self) -> dict:
+        """Flat dict of every time history, keyed ``kind/name`` (as in the NPZ file)."""
+        out = {"time": self.time}
+        for kind in ("angles", "speeds", "contact_force", "transmission_error", "transmitted_torque",
+                     "drive_torque", "load_torque", "absorber_torque"):
+            for name, values in getattr(self, kind).items():
+                out[f"{kind}/{name}"] = np.broadcast_to(values, self.time.shape)
+        return out
+
+    def save_npz(self, path):
+        """All time histories to a compressed NPZ (atomic write)."""
+        write_atomic(path, lambda tmp: np.savez_compressed(tmp, **self.arrays()))
+
+    def save_json(self, path):
+        """:meth:`summary` to JSON (atomic write)."""
+        write_json(path, self.summary())
+
+    def plot(self, path=None, ax=None, signal: str = "contact_force", label: str | None = None):
+        """Time series of a signal of the first mesh (contact force by default, paper Fig. 5).
+
+        For a run-up the x axis is the drive-shaft speed [rpm] as well as the time.
+        """
+        from .plots import plot_time_series
+
+        return plot_time_series(self, path=path, ax=ax, signal=signal, label=label)

@@ -1,0 +1,235 @@
+"""The PBMVA design study of paper Table 3: every order configuration, its table and files.
+
+:func:`run_design_study` optimizes a PBMVA per configuration
+(:func:`~pbmva_exudyn.absorbers.optimization.optimize`) and writes into ``out_dir``:
+
+- ``table.md``, ``table.csv``, ``table.json``: one row per configuration, the paper's
+  reduction beside ours (:data:`PAPER_TABLE3`);
+- ``best_absorber.json``: the best design, readable by ``pbmva simulate --absorber``;
+- ``study.json``: options, original system, influence map, timings, validation metrics;
+- ``validation_nominal.png``, ``validation_resonance.png``: contact force and transmitted
+  torque of the original system and the best PBMVA at the nominal point and at the mesh
+  resonance speed (paper Fig. 8);
+- ``evaluations.jsonl``: the evaluation log (``resume=True`` continues from it).
+
+Example
+-------
+>>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> rows = run_design_study(load_model("models/wind_turbine.toml"), combinations="25",
+...                         budget=20, out_dir="out", progress=False)  # doctest: +SKIP
+>>> rows[0]["reduction_percent"]  # doctest: +SKIP
+41.9
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import os
+from pathlib import Path
+
+from ..absorbers.designs import save_absorber
+from ..absorbers.evaluation_log import COSTS, simulate
+from ..drivetrain.gear_pair import resolve_meshes
+from ..drivetrain.modal import linear_modes
+from ..absorbers.optimization import DEFAULT_BUDGET, optimize, reduction
+from ..drivetrain.plots import plot_comparison
+from ..files import write_atomic, write_json
+from ..drivetrain.scenarios import nominal
+from ..drivetrain.settings import RPM
+
+PAPER_TABLE3 = {(25,): 60.76, (50,): 5.12, (75,): 9.54, (25, 50): 64.09, (50, 75): 9.55, (25, 75): 62.14,
+                (25, 50, 75): 64.36}
+"""Ripple reduction at the nominal point [%] per configuration, paper Table 3 (DESIGN-NOTES sec. 4).
+The paper's amplitude and phase rows are scrambled in the text, so only these are kept."""
+
+LOG_NAME = "evaluations.jsonl"
+
+
+def resonance_speed_rpm(drivetrain, drive_shaft: str) -> float:
+    """Drive speed where the first mesh order meets the highest linear mode [rpm].
+
+    The mode's undamped natural frequency (``Modes.natural_frequencies``) is used: with the
+    drivetrain-wide reading of the damping (``damping_basis = "shafts"``, zeta 0.707) the damped
+    frequency (``Modes.frequencies``) would lie 30 % lower.
+
+    Example
+    -------
+    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> round(resonance_speed_rpm(load_model("models/wind_turbine.toml").drivetrain, "fast"))
+    836
+    """
+    p = resolve_meshes(drivetrain)[0]
+    first_order = p.driver_teeth * drivetrain.speed_ratios(drive_shaft)[p.driver_shaft]
+    return float(linear_modes(drivetrain).natural_frequencies[-1] * 60.0 / first_order)
+
+
+def _row(conf, result, backend, toggled_reduction):
+    d = conf.design
+    included = result.problem.include_rotor_inertia
+    return {
+        "orders": list(conf.orders), "amplitudes_Nm": list(d.amplitudes), "phases_rad": list(d.phases),
+        "rotor_inertias_kg_m2": list(d.rotor_inertias), "energy_swings_J": [s.energy_swing for s in d.springs],
+        "reduction_percent": conf.reduction_percent, "paper_reduction_percent": PAPER_TABLE3.get(conf.orders),
+        "hot_start_reduction_percent": conf.starts["influence"]["reduction_percent"],
+        "fourier_start_reduction_percent": conf.starts["fourier"]["reduction_percent"],
+        "include_rotor_inertia": included,
+        "reduction_with_rotor_inertia_percent": conf.reduction_percent if included else toggled_reduction,
+        "reduction_without_rotor_inertia_percent": toggled_reduction if included else conf.reduction_percent,
+        "cost_N": conf.metrics["contact_force_p2p_N"], "cost_name": result.cost_name, "cost": conf.cost,
+        "original_cost": result.original_cost, "evaluations": conf.evaluations, "simulations": conf.simulations,
+        "wall_time_s": conf.wall_time_s, "backend": backend, "message": conf.message,
+    }
+
+
+_MD_COLUMNS = (("Orders", lambda r: ", ".join(map(str, r["orders"]))),
+               ("A [Nm]", lambda r: ", ".join(f"{a:.0f}" for a in r["amplitudes_Nm"])),
+               ("phi [rad]", lambda r: ", ".join(f"{p:.3f}" for p in r["phases_rad"])),
+               ("J rotor [kg m^2]", lambda r: ", ".join(f"{j:.4f}" for j in r["rotor_inertias_kg_m2"])),
+               ("Hot start [%]", lambda r: f"{r['hot_start_reduction_percent']:.1f}"),
+               ("Fourier start [%]", lambda r: f"{r['fourier_start_reduction_percent']:.1f}"),
+               ("Reduction [%]", lambda r: f"{r['reduction_percent']:.2f}"),
+               ("Paper [%]", lambda r: "-" if r["paper_reduction_percent"] is None
+                else f"{r['paper_reduction_percent']:.2f}"),
+               ("Without rotor J [%]", lambda r: f"{r['reduction_without_rotor_inertia_percent']:.2f}"),
+               ("Evaluations", lambda r: str(r["evaluations"])),
+               ("Wall time [s]", lambda r: f"{r['wall_time_s']:.1f}"))
+_CSV_COLUMNS = ("orders", "amplitudes_Nm", "phases_rad", "rotor_inertias_kg_m2", "reduction_percent",
+                "paper_reduction_percent", "hot_start_reduction_percent", "fourier_start_reduction_percent",
+                "reduction_with_rotor_inertia_percent", "reduction_without_rotor_inertia_percent", "cost_N",
+                "cost_name", "cost", "original_cost", "evaluations", "simulations", "wall_time_s", "backend")
+
+
+def _markdown(rows, result, backend):
+    lines = [f"PBMVA design, {result.problem.plant.name}: cost {result.cost_name} (original "
+             f"{result.original_cost:.6g}), backend {backend}, reductions 100 (1 - cost / original).", "",
+             "| " + " | ".join(name for name, _ in _MD_COLUMNS) + " |",
+             "|" + "---|" * len(_MD_COLUMNS)]
+    lines += ["| " + " | ".join(cell(r) for _, cell in _MD_COLUMNS) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _write_text(path, text):
+    def write(tmp):
+        with open(tmp, "w") as f:
+            f.write(text)
+    write_atomic(path, write)
+
+
+def _write_csv(path, rows):
+    def write(tmp):
+        with open(tmp, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(_CSV_COLUMNS)
+            for r in rows:
+                w.writerow([" ".join(f"{v:.10g}" if isinstance(v, float) else str(v) for v in r[c])
+                            if isinstance(r[c], list) else r[c] for c in _CSV_COLUMNS])
+    write_atomic(path, write)
+
+
+_TITLES = {"nominal": "Nominal point", "resonance": "Mesh resonance"}
+
+
+def _validation(model, problem, design, out):
+    """Original vs best PBMVA at the study's point and at the mesh resonance speed (Fig. 8)."""
+    op = problem.operating_point
+    points = {"nominal": op.speed_rpm, "resonance": resonance_speed_rpm(problem.plant, op.drive_shaft)}
+    summary = {}
+    for name, rpm in points.items():
+        point = dataclasses.replace(op, speed=rpm * RPM)
+        results = {"original": nominal(problem.plant, point, model.controller, problem.solver),
+                   "pbmva": nominal(problem.plant.replace(add=design.elements()), point, model.controller,
+                                    problem.solver)}
+        p2p = {k: r.metrics(orders=problem.orders)["contact_force_p2p_N"] for k, r in results.items()}
+        summary[name] = {"speed_rpm": rpm, "contact_force_p2p_N": p2p,
+                         "reduction_percent": reduction(p2p["pbmva"], p2p["original"])}
+        plot_comparison(results, out / f"validation_{name}.png",
+                        title=f"{_TITLES[name]}, {rpm:.0f} rpm: contact-force p2p {p2p['original'] / 1e3:.1f} -> "
+                              f"{p2p['pbmva'] / 1e3:.1f} kN")
+    return summary
+
+
+def run_design_study(model, orders=None, combinations="all", backend: str = "scipy", budget: int | None = None,
+                     workers=None, out_dir="optimize-out", resume: bool = False, seed: int = 0,
+                     progress: bool = True, cost: str = "contact_force_p2p", speed_rpm: float | None = None,
+                     torque_Nm: float | None = None, tolerance: float = 1e-3,
+                     hot_start: str = "influence") -> list:
+    """Design a PBMVA per order configuration and write the Table 3 files into ``out_dir``.
+
+    Parameters
+    ----------
+    model : Model
+    orders : sequence of int, optional
+        Candidate orders (default: the model's ``[absorber].orders``).
+    combinations : str or sequence
+        ``"all"``, ``"singles"``, ``"25;25+50"`` or a list of order tuples.
+    backend : {"scipy", "scipy-de", "nomad"}
+    budget : int, optional
+        Evaluations per configuration (default :data:`~pbmva_exudyn.absorbers.optimization.DEFAULT_BUDGET`).
+    workers : int or concurrent.futures.Executor, optional
+        Worker processes (default: the CPU count), or an executor.
+    out_dir : str or Path
+    resume : bool
+        Continue from ``out_dir/evaluations.jsonl``.
+    seed : int
+    progress : bool
+    cost : {"contact_force_p2p", "transmitted_torque_p2p", "contact_force_rms"}
+    speed_rpm, torque_Nm : float, optional
+        Operating point other than the model's [rpm], [Nm].
+    tolerance : float
+    hot_start : {"influence", "fourier"}
+
+    Returns
+    -------
+    list of dict
+        The rows of ``table.json``: ``orders``, ``amplitudes_Nm``, ``phases_rad``,
+        ``rotor_inertias_kg_m2``, ``reduction_percent``, ``paper_reduction_percent``,
+        ``hot_start_reduction_percent`` (influence start), ``fourier_start_reduction_percent``,
+        ``reduction_with_rotor_inertia_percent`` / ``reduction_without_rotor_inertia_percent``
+        (the same design simulated with the other inertia setting), ``cost_N`` (contact-force
+        p2p of the design [N], whatever the cost), ``cost`` (the optimized one),
+        ``evaluations``, ``simulations``, ``wall_time_s``...
+
+    Raises
+    ------
+    ValueError
+        For a bad option (named in the message), before anything is simulated.
+    """
+    out = Path(out_dir)
+    workers = (os.cpu_count() or 1) if workers is None else workers
+    result = optimize(model, orders, combinations, backend=backend, budget=budget, seed=seed, tolerance=tolerance,
+                      cost=cost, workers=workers, log_path=out / LOG_NAME, resume=resume, progress=progress,
+                      hot_start=hot_start, speed_rpm=speed_rpm, torque_Nm=torque_Nm)
+    problem = result.problem
+    toggled = dataclasses.replace(problem, include_rotor_inertia=not problem.include_rotor_inertia)
+    rows = []
+    for conf in result.configurations:
+        d = conf.design
+        metric = simulate(toggled, d.orders, d.amplitudes, d.phases)["metrics"][COSTS[cost]]
+        rows.append(_row(conf, result, backend, reduction(metric, result.original_cost)))
+    best = result.best
+    write_json(out / "table.json", rows)
+    _write_csv(out / "table.csv", rows)
+    _write_text(out / "table.md", _markdown(rows, result, backend))
+    save_absorber(best.design, out / "best_absorber.json",
+                  source={"model": model.name, "orders": list(best.orders), "cost_name": cost, "cost": best.cost,
+                          "reduction_percent": best.reduction_percent, "backend": backend,
+                          "speed_rpm": problem.operating_point.speed_rpm,
+                          "load_torque_Nm": problem.operating_point.load_torque})
+    validation = _validation(model, problem, best.design, out)
+    influence = result.influence
+    write_json(out / "study.json", {
+        "model": model.name, "backend": backend, "budget": budget or DEFAULT_BUDGET, "seed": seed,
+        "tolerance": tolerance, "cost_name": cost, "hot_start": hot_start,
+        "workers": workers if isinstance(workers, int) else type(workers).__name__,
+        "speed_rpm": problem.operating_point.speed_rpm, "load_torque_Nm": problem.operating_point.load_torque,
+        "include_rotor_inertia": problem.include_rotor_inertia, "aspect_ratio": problem.aspect_ratio,
+        "original_cost": result.original_cost, "original_metrics": result.original_metrics,
+        "influence_map": {"orders": list(influence.orders), "baseline_N": influence.baseline,
+                          "matrix_N_per_Nm": influence.matrix, "probe_amplitudes_Nm": list(influence.probe_amplitudes)},
+        "simulations": result.simulations, "cache_hits": result.cache_hits, "wall_time_s": result.wall_time_s,
+        "best_orders": list(best.orders), "validation": validation,
+        "paper_table3_percent": {"+".join(map(str, k)): v for k, v in PAPER_TABLE3.items()},
+    })
+    return rows
+
