@@ -40,6 +40,7 @@ import pytest
 from pbmva_exudyn.drivetrain import components as c
 from pbmva_exudyn.drivetrain.model_file import load_model
 from pbmva_exudyn.drivetrain.results import Result
+from pbmva_exudyn.drivetrain.statics import static_state
 from pbmva_exudyn.drivetrain.scenarios import nominal, runup
 from pbmva_exudyn.drivetrain.settings import RPM, RunupSettings, SolverSettings
 
@@ -83,15 +84,16 @@ def _reference_params(basis, absorber=None, point=None):
 def _reference_nominal(r, params, absorber, times):
     """The reference run of the exudyn nominal run ``r``, sampled at the mesh phases of ``times``.
 
-    exudyn starts the fast shaft at 0 and the slow one at -delta0/rb_b; the reference starts
-    the slow shaft at 0 and the fast one at +delta0/rb_a. Each controller holds the angle
-    its shaft started from (relative to omega_ref t), and the equations are otherwise
-    invariant under a shift of time, so the reference runs the same motion
-    tau = delta0 / (rb_a omega_ref) earlier: F_ref(t - tau) = F_exudyn(t).
+    exudyn starts the fast shaft at theta_0 (its periodic start, near 0); the reference starts
+    in static equilibrium with the slow shaft at 0 and the fast one at +delta0/rb_a. Each
+    controller holds the angle its shaft started from (relative to omega_ref t), and the
+    steady motion is a function of the fast shaft's angle alone, so the reference runs the
+    same motion tau = (delta0 / rb_a - theta_0) / omega_ref earlier: F_ref(t - tau) = F_exudyn(t).
     """
     p = r.mesh
-    delta0 = p.deflection(r.angles[p.driver_shaft][0], r.angles[p.driven_shaft][0])
-    tau = delta0 / (params["rb_a"] * params["omega_ref"])
+    static = static_state(r.drivetrain, p.driver_shaft, params["omega_ref"])
+    delta0 = p.deflection(static.angles[p.driver_shaft], static.angles[p.driven_shaft])
+    tau = (delta0 / params["rb_a"] - r.initial.angles[p.driver_shaft]) / params["omega_ref"]
     springs = [(s.amplitude, s.pole_pairs, s.phase) for s in PBMVA] if absorber == "pbmva" else ()
     return simulate_nominal(**params, springs=springs, t_end=times[-1], t_eval=times - tau, **REFERENCE)
 

@@ -99,14 +99,18 @@ def test_symbolic_and_python_user_functions_agree():
 
 
 def test_power_balance_over_the_window():
-    r = nominal(_absorbed_plant(), OP, CTRL)
-    p = r.power_balance()
-    # the balance: motor power = load power + dissipation, within 1 %
-    assert p["drive_in_W"] == pytest.approx(p["load_out_W"] + p["dissipated_W"], rel=0.01)
-    # and the strict one, closing to 1 % of the dissipated power itself
-    residual = p["drive_in_W"] + p["parametric_W"] - p["load_out_W"] - p["dissipated_W"] - p["stored_W"]
-    assert abs(residual) < 0.01 * p["dissipated_W"]
-    assert p["dissipated_W"] > 50.0
+    residuals = []
+    for steps in (140, 280):
+        r = nominal(_absorbed_plant(), OP, CTRL, SolverSettings(steps_per_mode_period=steps))
+        p = r.power_balance()
+        # the balance: motor power = load power + dissipation, within 1 %
+        assert p["drive_in_W"] == pytest.approx(p["load_out_W"] + p["dissipated_W"], rel=0.01)
+        residuals.append(p["drive_in_W"] + p["parametric_W"] - p["load_out_W"] - p["dissipated_W"] - p["stored_W"])
+        assert p["dissipated_W"] > 50.0
+    # the strict one closes to the integrator's energy error, first order in the step: 1.2 %
+    # of the dissipated power at the default step, 0.6 % at half of it
+    assert abs(residuals[1]) < 0.01 * p["dissipated_W"]
+    assert abs(residuals[1]) == pytest.approx(abs(residuals[0]) / 2, rel=0.15)
 
 
 def test_tooth_separation_near_resonance_of_the_lightly_damped_pair():

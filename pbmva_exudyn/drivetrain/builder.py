@@ -4,7 +4,7 @@ One ``Node1D`` + ``ObjectRotationalMass1D`` per shaft. The nonlinear parts (gear
 magnetic spring torques, speed profiles, load tables) are exudyn symbolic user functions:
 expression trees evaluated in C++, so no Python runs per time step. The same function
 bodies run as plain Python user functions with ``formulation="python"`` (a cross-check),
-because they are written against a small operations kit (:class:`_Kit`) that is either
+because they are written against a small operations kit (:class:`Kit`) that is either
 numpy or exudyn symbolic.
 
 Example
@@ -23,15 +23,15 @@ Example
 from __future__ import annotations
 
 import dataclasses
-import math
 import time as _time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import components as c
-from .gear_pair import MeshParameters, resolve_meshes
-from ..gears.mesh_stiffness import Ops, symbolic_ops
+from .gear_pair import MeshParameters
+from .plant import resolve
+from .user_functions import Kit, active_torque, mesh_force, piecewise, record_symbolic, spring_torque
 
 FORMULATIONS = ("symbolic", "python", "linear")
 METHODS = ("generalized_alpha", "explicit_midpoint", "rk4")
@@ -71,101 +71,6 @@ class RawSolution:
     solve_time: float
 
 
-class _Kit:
-    """Operations the user functions need, as numpy (Python path) or exudyn symbolic."""
-
-    def __init__(self, symbolic: bool):
-        if symbolic:
-            import exudyn
-
-            esym = exudyn.symbolic
-            self.mesh_ops = symbolic_ops()
-            self.sin, self.max = esym.sin, esym.max
-            self.where = self.mesh_ops.where
-            self.real = lambda v: v if isinstance(v, esym.Real) else esym.Real(float(v))
-            # one vector node: the expression tree evaluates the scalar once, not per component
-            self.scaled = lambda value, factors: value * esym.Vector([float(f) for f in factors])
-        else:
-            self.mesh_ops = Ops(mod=lambda x, y: x % y, where=lambda cond, a, b: a if cond else b,
-                                clip01=lambda x: min(1.0, max(0.0, x)))
-            self.sin, self.max, self.where = math.sin, max, self.mesh_ops.where
-            self.real = float
-            self.scaled = lambda value, factors: [value * f for f in factors]
-
-
-def _piecewise(kit, t, times, values, integral=False):
-    """Piecewise-linear ``values(times)`` held after the end, or its integral from 0.
-
-    Built from clamped segments so that the same code gives a float or an expression.
-    """
-    total = kit.real(0.0) if integral else kit.real(values[0])
-    for (t0, t1), (v0, v1) in zip(zip(times[:-1], times[1:]), zip(values[:-1], values[1:])):
-        slope = (v1 - v0) / (t1 - t0)
-        tau = kit.where(t < t0, kit.real(0.0), kit.where(t > t1, kit.real(t1 - t0), t - t0))
-        total = total + (v0 * tau + 0.5 * slope * tau * tau if integral else slope * tau)
-    if integral:
-        # after the last point the last value holds
-        total = total + values[-1] * kit.max(kit.real(0.0), t - times[-1])
-    return total
-
-
-def _mesh_force(kit, p: MeshParameters):
-    """Mesh user function ``(mbs, t, itemNumber, q, q_t) -> [torque_a, torque_b]``."""
-    def mesh_force(mbs, t, itemNumber, q, q_t):
-        force = p.contact_force(q[0], q[1], q_t[0], q_t[1], kit)
-        return kit.scaled(force, (-p.driver_radius, p.driven_radius))
-    return mesh_force
-
-
-def _spring_torque(kit, spring: c.MagneticSpring):
-    """Coordinate spring user function; the connector applies minus its force to the shaft."""
-    def spring_torque(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-        return -spring.amplitude * kit.sin(spring.pole_pairs * displacement + spring.phase)
-    return spring_torque
-
-
-def _active_torque(kit, active: c.ActiveRippleCancellation):
-    """Coordinate spring user function of the drive's cancelling torque (angle and speed)."""
-    def active_torque(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-        return -active.torque(displacement, velocity, kit.sin, kit.mesh_ops.clip01)
-    return active_torque
-
-
-def _symbolic(mbs, function, name, item_type, vector_size=None):
-    """Record ``function`` as an exudyn symbolic user function.
-
-    exudyn's ``CreateSymbolicUserFunction`` cannot size vector arguments (it makes them
-    empty), so the recording dictionary is built here for both cases.
-    """
-    import exudyn
-
-    esym = exudyn.symbolic
-    from exudyn.itemInterface import userFunctionArgsDict
-
-    types, names, (return_type, *_) = userFunctionArgsDict[f"{item_type},{name}"][:3]
-    args = []
-    for arg_type, arg_name in zip(types, names):
-        if arg_type == "MainSystem":
-            args.append(mbs)
-        elif arg_type == "StdVector":
-            args.append(esym.Vector(arg_name, [0.0] * vector_size))
-        else:
-            args.append(esym.Real(arg_name, 0.0))
-    recording = esym.GetRecording()
-    esym.SetRecording(True)
-    try:
-        value = function(*args)
-    finally:
-        esym.SetRecording(recording)
-    value = esym.Vector(value) if isinstance(value, list) else value
-    recorded = {"functionName": function.__name__, "argList": args, "argTypeList": list(types),
-                "returnValue": value, "returnType": return_type}
-    user_function = esym.UserFunction()
-    user_function.SetUserFunctionFromDict(mbs, recorded, name, None, item_type)
-    # the expression tree must outlive the system: keep its pieces with the function
-    return user_function, args, value
-
-
 class BuiltSystem:
     """An exudyn system made from a drivetrain, ready to :meth:`solve`.
 
@@ -189,19 +94,20 @@ class BuiltSystem:
         self.exu, self.ei = exudyn, ei
         self.drivetrain, self.initial, self.formulation = drivetrain, initial, formulation
         transitions = transitions or {}
+        self.plant = resolve(drivetrain)
         self.meshes = [dataclasses.replace(p, transition=transitions.get(p.name, p.transition))
-                       for p in resolve_meshes(drivetrain)]
+                       for p in self.plant.meshes]
         self.container = exudyn.SystemContainer()
         self.mbs = self.container.AddSystem()
         self._keep = []
-        self._kit = _Kit(formulation != "python")
+        self._kit = Kit(formulation != "python")
         self._sensors = {}
         self._source_sensors = {}
         mbs = self.mbs
         self.ground = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ei.NodePointGround()), coordinate=0))
         self.nodes, self.markers = {}, {}
         for shaft in drivetrain.shafts:
-            self._add_rotor(shaft, drivetrain.shaft_inertia(shaft), initial.angles[shaft], initial.speeds[shaft])
+            self._add_rotor(shaft, self.plant.inertias[shaft], initial.angles[shaft], initial.speeds[shaft])
         for p in self.meshes:
             self._add_mesh(p)
         for element in drivetrain.elements:
@@ -213,7 +119,7 @@ class BuiltSystem:
     def _user_function(self, function, name, item_type, vector_size=None):
         if self.formulation == "python":
             return function
-        user_function, *keep = _symbolic(self.mbs, function, name, item_type, vector_size)
+        user_function, *keep = record_symbolic(self.mbs, function, name, item_type, vector_size)
         self._keep.append((user_function, keep))
         return user_function
 
@@ -240,7 +146,7 @@ class BuiltSystem:
                                                     stiffnessMatrix=p.k_ave * np.outer(v, v),
                                                     dampingMatrix=p.damping * np.outer(v, v)))
             return
-        force = self._user_function(_mesh_force(self._kit, p), "forceUserFunction", "ObjectGenericODE2", 2)
+        force = self._user_function(mesh_force(self._kit, p), "forceUserFunction", "ObjectGenericODE2", 2)
         self.mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=nodes, massMatrix=zeros, stiffnessMatrix=zeros,
                                                 forceUserFunction=force))
 
@@ -253,7 +159,7 @@ class BuiltSystem:
         times, speeds = s.profile.times, s.profile.speeds
 
         def source_angle(mbs, t, itemNumber, lOffset):
-            return angle0 + _piecewise(kit, t, times, speeds, integral=True)
+            return angle0 + piecewise(kit, t, times, speeds, integral=True)
 
         offset = self._user_function(source_angle, "offsetUserFunction", "ObjectConnectorCoordinate")
         constraint = self.mbs.AddObject(self.ei.CoordinateConstraint(
@@ -264,10 +170,10 @@ class BuiltSystem:
     def _add_SpeedController(self, s: c.SpeedController):
         # a spring-damper to ground whose force is the PI law: no reference node, no constraint
         kit, times, speeds = self._kit, s.profile.times, s.profile.speeds
-        gains = s.gains(self.drivetrain.reflected_inertia(s.shaft))
+        gains = s.gains(self.plant.reflected_inertia(s.shaft))
         preload, angle0 = self.initial.drive_torques.get(s.name, 0.0), self.initial.angles[s.shaft]
-        reference = (lambda t: _piecewise(kit, t, times, speeds, integral=True),
-                     lambda t: _piecewise(kit, t, times, speeds))
+        reference = (lambda t: piecewise(kit, t, times, speeds, integral=True),
+                     lambda t: piecewise(kit, t, times, speeds))
 
         def motor_torque(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
             return -s.torque(t, displacement, velocity, gains, preload, angle0, reference)
@@ -283,19 +189,19 @@ class BuiltSystem:
             kit, times, torques = self._kit, load.times, load.torques
 
             def load_torque(mbs, t, load_value):
-                return -_piecewise(kit, t, times, torques)
+                return -piecewise(kit, t, times, torques)
             options["loadUserFunction"] = self._user_function(load_torque, "loadUserFunction", "LoadCoordinate")
         self.mbs.AddLoad(self.ei.LoadCoordinate(markerNumber=self.markers[load.shaft], **options))
 
     def _add_MagneticSpring(self, spring: c.MagneticSpring):
-        torque = self._user_function(_spring_torque(self._kit, spring), "springForceUserFunction",
+        torque = self._user_function(spring_torque(self._kit, spring), "springForceUserFunction",
                                      "ObjectConnectorCoordinateSpringDamper")
         self.mbs.AddObject(self.ei.CoordinateSpringDamper(
             markerNumbers=[self.ground, self.markers[spring.shaft]], stiffness=0.0, damping=0.0,
             springForceUserFunction=torque))
 
     def _add_ActiveRippleCancellation(self, active: c.ActiveRippleCancellation):
-        torque = self._user_function(_active_torque(self._kit, active), "springForceUserFunction",
+        torque = self._user_function(active_torque(self._kit, active), "springForceUserFunction",
                                      "ObjectConnectorCoordinateSpringDamper")
         self.mbs.AddObject(self.ei.CoordinateSpringDamper(
             markerNumbers=[self.ground, self.markers[active.shaft]], stiffness=0.0, damping=0.0,
@@ -308,40 +214,94 @@ class BuiltSystem:
             damping=tmd.damping))
 
     def solve(self, end_time: float, step: float, spectral_radius: float = 0.9, output_every: int = 1,
-              method: str = "generalized_alpha") -> RawSolution:
+              method: str = "generalized_alpha", *, store_from: float = 0.0, newton_tolerance: float = 1e-4,
+              chunk_steps: int | None = None, progress=None) -> RawSolution:
         """Integrate at a fixed step with generalized-alpha or an explicit Runge-Kutta method.
+
+        Parameters
+        ----------
+        end_time, step : float
+            [s]
+        spectral_radius : float
+            Generalized-alpha's numerical damping at infinite frequency [-].
+        output_every : int
+            Store every n-th step [-].
+        method : str
+            One of :data:`METHODS`.
+        store_from : float
+            Nothing before this time is stored [s] (a nominal run keeps its window only).
+        newton_tolerance : float
+            Relative tolerance of generalized-alpha's Newton iteration [-].
+        chunk_steps : int, optional
+            Solve in pieces of this many steps, each continuing from the state the last one
+            ended in (for progress); by default one piece before ``store_from`` and one after.
+        progress : callable, optional
+            ``progress(steps_done)`` after each piece.
 
         Raises
         ------
         SolverError
             With the time reached and the cause (Newton failure, NaN).
         """
-        exu = self.exu
         if method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {method!r}")
         steps = int(round(end_time / step))
+        skipped = min(max(int(store_from / step) - 1, 0), steps)
+        pieces = _pieces(0, skipped, chunk_steps) + _pieces(skipped, steps, chunk_steps)
+        stored, started = [], _time.perf_counter()
+        for first, last in pieces:
+            keep = first >= skipped
+            settings = self._settings(first, last, step, spectral_radius, output_every if keep else None,
+                                      newton_tolerance, method)
+            if first > 0:
+                # continue from where the last piece ended
+                data = self.mbs.systemData
+                data.SetSystemState(data.GetSystemState(), configuration=self.exu.ConfigurationType.Initial)
+            self._run(settings, method)
+            if keep:
+                stored.append(self._read_sensors(skip_first=bool(stored)))
+            if progress is not None:
+                progress(last)
+        elapsed = _time.perf_counter() - started
+        t = np.concatenate([piece[0] for piece in stored])
+        angles, speeds, sources = ({name: np.concatenate([piece[k][name] for piece in stored]) for name in stored[0][k]}
+                                   for k in (1, 2, 3))
+        for name, values in angles.items():
+            bad = ~np.isfinite(values)
+            if bad.any():
+                raise SolverError(float(t[np.argmax(bad)]), f"the angle of {name!r} became NaN or infinite")
+        return RawSolution(t, angles, speeds, sources, steps, elapsed)
+
+    def _settings(self, first, last, step, spectral_radius, output_every, newton_tolerance, method):
+        exu = self.exu
         settings = exu.SimulationSettings()
         ti = settings.timeIntegration
-        ti.numberOfSteps = steps
-        ti.endTime = steps * step
+        ti.startTime = first * step
+        ti.numberOfSteps = last - first
+        ti.endTime = last * step
         ti.verboseMode = 0
         ti.generalizedAlpha.spectralRadius = spectral_radius
         ti.newton.useModifiedNewton = True
+        # measured: one Newton iteration a step instead of two, the p2p unchanged to 1e-4
+        ti.newton.relativeTolerance = newton_tolerance
         # a shrinking step would hide a step that is too large for the model
         ti.adaptiveStep = False
         ti.automaticStepSize = False
         ti.explicit.computeEndOfStepAccelerations = False
-        settings.solution.file.write = False
-        settings.solution.sensors.writePeriod = step * output_every * (1 - 1e-9)
-        printing = exu.config.printToConsole
-        exu.config.printToConsole = False
-        if method == "generalized_alpha":
-            solver = exu.MainSolverImplicitSecondOrder()
-        else:
+        if method != "generalized_alpha":
             ti.solverType = {"explicit_midpoint": exu.DynamicSolverType.ExplicitMidpoint,
                              "rk4": exu.DynamicSolverType.RK44}[method]
-            solver = exu.MainSolverExplicit()
-        started = _time.perf_counter()
+        settings.solution.file.write = False
+        # a piece that is not kept stores its first sample only
+        period = (last - first + 1) * step if output_every is None else step * output_every
+        settings.solution.sensors.writePeriod = period * (1 - 1e-9)
+        return settings
+
+    def _run(self, settings, method):
+        exu = self.exu
+        solver = exu.MainSolverImplicitSecondOrder() if method == "generalized_alpha" else exu.MainSolverExplicit()
+        printing = exu.config.printToConsole
+        exu.config.printToConsole = False
         try:
             ok = solver.SolveSystem(self.mbs, settings)
             cause = _failure_cause(solver)
@@ -349,20 +309,27 @@ class BuiltSystem:
             ok, cause = False, " ".join(str(err).split()) or type(err).__name__
         finally:
             exu.config.printToConsole = printing
-        elapsed = _time.perf_counter() - started
-        reached = self.mbs.systemData.GetTime()
         if not ok:
-            raise SolverError(reached, cause)
-        data = {name: tuple(self.mbs.GetSensorStoredData(s) for s in pair) for name, pair in self._sensors.items()}
+            raise SolverError(self.mbs.systemData.GetTime(), cause)
+
+    def _read_sensors(self, skip_first: bool):
+        """``(time, angles, speeds, source torques)`` stored by the last piece; a continuing piece
+        repeats the sample the last one ended with."""
+        k = slice(1 if skip_first else 0, None)
+        data = {name: tuple(self.mbs.GetSensorStoredData(s)[k] for s in pair) for name, pair in self._sensors.items()}
         t = next(iter(data.values()))[0][:, 0]
         angles = {name: pos[:, 1] for name, (pos, _) in data.items()}
         speeds = {name: vel[:, 1] for name, (_, vel) in data.items()}
-        for name, values in angles.items():
-            bad = ~np.isfinite(values)
-            if bad.any():
-                raise SolverError(float(t[np.argmax(bad)]), f"the angle of {name!r} became NaN or infinite")
-        sources = {name: -self.mbs.GetSensorStoredData(s)[:, 1] for name, s in self._source_sensors.items()}
-        return RawSolution(t, angles, speeds, sources, steps, elapsed)
+        sources = {name: -self.mbs.GetSensorStoredData(s)[k, 1] for name, s in self._source_sensors.items()}
+        return t, angles, speeds, sources
+
+
+def _pieces(first: int, last: int, size: int | None) -> list:
+    """``[(first, last), ...]`` step ranges of at most ``size`` steps covering ``first..last``."""
+    if last <= first:
+        return []
+    size = size or last - first
+    return [(a, min(a + size, last)) for a in range(first, last, size)]
 
 
 def _failure_cause(solver) -> str:

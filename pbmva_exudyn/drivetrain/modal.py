@@ -14,13 +14,14 @@ Example
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 
 from . import components as c
-from .gear_pair import resolve_meshes
+from .plant import resolve
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,7 @@ def linear_model(drivetrain: c.Drivetrain, grounded=(), include_absorbers: bool 
     names += [t.name for t in drivetrain.of_type(c.TunedMassDamper)]
     index = {s: i for i, s in enumerate(names)}
     n = len(names)
+    plant = resolve(drivetrain, include_absorbers)
     mass, damping, stiffness = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
 
     def couple(a, b, k, d, ra=1.0, rb=1.0):
@@ -63,8 +65,8 @@ def linear_model(drivetrain: c.Drivetrain, grounded=(), include_absorbers: bool 
         damping[:] += d * np.outer(v, v)
 
     for shaft in names[: len(names) - len(drivetrain.of_type(c.TunedMassDamper))]:
-        mass[index[shaft], index[shaft]] = drivetrain.shaft_inertia(shaft, include_absorbers)
-    for p in resolve_meshes(drivetrain, include_absorbers):
+        mass[index[shaft], index[shaft]] = plant.inertias[shaft]
+    for p in plant.meshes:
         couple(p.driver_shaft, p.driven_shaft, p.k_ave, p.damping, p.driver_radius, p.driven_radius)
     for s in drivetrain.of_type(c.ShaftSpring):
         couple(s.shaft_a, s.shaft_b, s.stiffness, s.damping)
@@ -92,6 +94,7 @@ def modes(model: LinearModel) -> Modes:
     return Modes(eig.imag / (2 * np.pi), zeta, -eig.real, omega / (2 * np.pi))
 
 
+@functools.lru_cache(maxsize=256)
 def linear_modes(drivetrain: c.Drivetrain, grounded=(), include_absorbers: bool = True) -> Modes:
     """:func:`~pbmva_exudyn.drivetrain.modal.modes` of :func:`~pbmva_exudyn.drivetrain.modal.linear_model`,
     in one call."""

@@ -20,6 +20,7 @@ import numpy as np
 from . import components as c
 from ..files import write_atomic, write_json
 from .gear_pair import MeshParameters
+from .plant import resolve
 
 
 @dataclass
@@ -52,6 +53,9 @@ class Result:
         Evaluation window [s].
     settings : dict
         Step, gains, operating point, solve time and the like (JSON-ready).
+    initial : InitialState, optional
+        The state the run started from (a nominal run stores its window only, so ``time[0]``
+        is the window's start, not 0).
     """
 
     scenario: str
@@ -69,6 +73,7 @@ class Result:
     drive_shaft: str
     window: tuple
     settings: dict = field(default_factory=dict)
+    initial: object = None
 
     @classmethod
     def from_raw(cls, raw, system, scenario, drive_shaft, window, settings) -> Result:
@@ -83,7 +88,7 @@ class Result:
             torque[p.name] = p.driven_radius * force[p.name]
         drive = dict(raw.source_torques)
         for m in dt.of_type(c.SpeedController):
-            drive[m.name] = m.torque(t, q[m.shaft], w[m.shaft], m.gains(dt.reflected_inertia(m.shaft)),
+            drive[m.name] = m.torque(t, q[m.shaft], w[m.shaft], m.gains(system.plant.reflected_inertia(m.shaft)),
                                      system.initial.drive_torques.get(m.name, 0.0), system.initial.angles[m.shaft])
         loads = {ld.name: ld.at(t) for ld in dt.of_type(c.LoadTorque)}
         absorber = {}
@@ -96,7 +101,7 @@ class Result:
             absorber[d.shaft] = absorber.get(d.shaft, 0.0) + reaction
         settings = dict(settings, steps=raw.steps, solve_time_s=raw.solve_time)
         return cls(scenario, dt, t, q, w, list(system.meshes), force, te, torque, drive, loads, absorber,
-                   drive_shaft, tuple(window), settings)
+                   drive_shaft, tuple(window), settings, system.initial)
 
     @property
     def mesh(self) -> MeshParameters:
@@ -107,6 +112,11 @@ class Result:
         """Boolean mask of the samples in the evaluation window."""
         t0, t1 = self.window
         return (self.time >= t0 - 1e-12) & (self.time <= t1 + 1e-12)
+
+    def _analysis_samples(self) -> np.ndarray:
+        """Mask of the samples the order analysis reads: the window, from ``analysis_start_s``."""
+        start = min(self.window[0], self.settings.get("analysis_start_s", self.window[0]))
+        return (self.time >= start - 1e-12) & (self.time <= self.window[1] + 1e-12)
 
     def switch_forces(self, mesh: str | None = None) -> np.ndarray:
         """Contact force on both sides of the stiffness jumps inside the window [N]
@@ -132,7 +142,7 @@ class Result:
         """
         from ..signals.order_analysis import order_amplitudes
 
-        k = self.in_window()
+        k = self._analysis_samples()
         shaft = shaft or self.drive_shaft
         return order_amplitudes(self.time[k], np.asarray(signal)[k], self.angles[shaft][k], orders)
 
@@ -156,10 +166,11 @@ class Result:
         if self.scenario == "nominal":
             shaft = self.order_shaft(name)
             orders = self.default_orders(name) if orders is None else orders
-            revolutions = (self.angles[shaft][k][-1] - self.angles[shaft][k][0]) / (2 * math.pi)
+            angle = self.angles[shaft][self._analysis_samples()]
+            revolutions = (angle[-1] - angle[0]) / (2 * math.pi)
             # a shaft trapped in an absorber's potential has no angle domain, and orders need
             # at least one whole revolution of their shaft in the window
-            if np.all(np.diff(self.angles[shaft][k]) >= 0) and revolutions >= 1.0 - 1e-6:
+            if np.all(np.diff(angle) >= 0) and revolutions >= 1.0 - 1e-6:
                 spectrum = self.order_amplitudes(self.contact_force[name], orders, shaft)
                 out["order_amplitudes_N"] = {f"{o:g}": float(a) for o, a in zip(spectrum.orders, spectrum.amplitude)}
             else:
@@ -171,14 +182,14 @@ class Result:
         """Shaft whose revolutions count the orders of a mesh: the drive shaft when the mesh
         orders are whole numbers there (a single stage), else the mesh's driver shaft."""
         p = next(m for m in self.meshes if m.name == (mesh or self.mesh.name))
-        ratio = self.drivetrain.speed_ratios(self.drive_shaft)[p.driver_shaft]
+        ratio = resolve(self.drivetrain).speed_ratios(self.drive_shaft)[p.driver_shaft]
         return self.drive_shaft if float(p.driver_teeth * ratio).is_integer() else p.driver_shaft
 
     def default_orders(self, mesh: str | None = None) -> list:
         """The first three mesh orders per revolution of :meth:`order_shaft`."""
         p = next(m for m in self.meshes if m.name == (mesh or self.mesh.name))
         shaft = self.order_shaft(mesh)
-        first = p.driver_teeth * self.drivetrain.speed_ratios(shaft)[p.driver_shaft]
+        first = p.driver_teeth * resolve(self.drivetrain).speed_ratios(shaft)[p.driver_shaft]
         return [round(first * k, 9) for k in (1, 2, 3)]
 
     def power_balance(self) -> dict:
@@ -222,7 +233,7 @@ class Result:
         for d in dt.of_type(c.TunedMassDamper):
             dissipated += mean(d.damping * (w[d.name] - w[d.shaft]) ** 2)
             stored += change(0.5 * d.stiffness * (q[d.name] - q[d.shaft]) ** 2 + 0.5 * d.inertia * w[d.name] ** 2)
-        stored += sum(change(0.5 * dt.shaft_inertia(s) * w[s] ** 2) for s in dt.shafts)
+        stored += sum(change(0.5 * resolve(dt).inertias[s] * w[s] ** 2) for s in dt.shafts)
         return {"drive_in_W": drive, "parametric_W": parametric, "load_out_W": load,
                 "dissipated_W": dissipated, "stored_W": stored}
 

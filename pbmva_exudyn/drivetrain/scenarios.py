@@ -16,19 +16,41 @@ Example
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
+from tqdm import tqdm
 
 from . import components as c
 from .builder import build
-from .gear_pair import resolve_meshes
 from .modal import linear_modes
+from .periodic_start import periodic_start
+from .plant import resolve
 from .results import Result
 from .settings import RPM, ControllerSettings, OperatingPoint, RunupSettings, SolverSettings
 from .statics import static_state
 
-SETTLING_DECAY = math.log(1e3)
-"""Transients are taken as decayed after they fell by 1e3 (ln 1000 time constants)."""
+SETTLING_DECAY = math.log(30.0)
+"""Transients are taken as decayed after they fell by 30 (ln 30 time constants), from the
+periodic start. Measured (contact-force p2p against 0.3 s of settling): the wind-turbine pair
+and two Table 3 designs within 0.02 % after 13 ms (a fall by 30 of its 348 Hz mesh mode; from
+static equilibrium +0.15 % after 27 ms), the two-stage example within 0.0 % after 0.5 s (a
+fall by 22 of its 140 Hz mode at zeta 0.007; from static equilibrium +1.5 %)."""
+
+PROGRESS_STEPS = 500_000
+"""Runs of more steps show progress (when asked to) in pieces of a tenth each [-]: about a
+second of solving on the wind-turbine pair."""
+
+_BYTES_PER_VALUE = 8 * 3
+"""A stored value lives in exudyn's sensor buffer, its numpy copy and the result's arrays [B]."""
+
+ORDER_MARGIN = 0.02
+"""The order analysis of a nominal run starts this many revolutions before its window [-]: the
+drive shaft's angle swings about its mean rotation, so a window of exactly N mean revolutions can
+hold a little less than N of the shaft's own, which the analysis needs."""
+
+MODE_CUTOFF = 2.0
+"""Modes up to this many times the highest mesh harmonic of interest set the step [-]."""
 
 
 class ScenarioError(ValueError):
@@ -58,7 +80,7 @@ def nominal_drivetrain(plant: c.Drivetrain, op: OperatingPoint, controller: Cont
     motor = c.SpeedController("motor", op.drive_shaft, c.SpeedProfile.constant(op.speed), controller.bandwidth,
                               controller.damping_ratio, controller.kp, controller.ki)
     dt = plant.replace(add=(motor, c.LoadTorque("load", op.load_shaft, op.load_torque)))
-    kp, ki = motor.gains(dt.reflected_inertia(op.drive_shaft))
+    kp, ki = motor.gains(resolve(dt).reflected_inertia(op.drive_shaft))
     return dt, {"kp_Nms_per_rad": kp, "ki_Nm_per_rad": ki, "bandwidth_Hz": controller.bandwidth,
                 "damping_ratio": controller.damping_ratio}
 
@@ -80,23 +102,32 @@ def runup_drivetrain(plant: c.Drivetrain, op: OperatingPoint, runup: RunupSettin
     motor = c.SpeedController("motor", op.drive_shaft, profile, controller.bandwidth, controller.damping_ratio,
                               controller.kp, controller.ki)
     dt = plant.replace(add=(motor, load))
-    kp, ki = motor.gains(dt.reflected_inertia(op.drive_shaft))
+    kp, ki = motor.gains(resolve(dt).reflected_inertia(op.drive_shaft))
     return dt, {"kp_Nms_per_rad": kp, "ki_Nm_per_rad": ki, "bandwidth_Hz": controller.bandwidth,
                 "damping_ratio": controller.damping_ratio}
 
 
 def mesh_frequencies(drivetrain: c.Drivetrain, drive_shaft: str, speed: float) -> dict:
     """Mesh name -> its mesh frequency at a drive shaft ``speed`` [rad/s] [Hz]."""
-    ratios = drivetrain.speed_ratios(drive_shaft)
-    return {p.name: p.driver_teeth * ratios[p.driver_shaft] * speed / (2 * math.pi)
-            for p in resolve_meshes(drivetrain)}
+    plant = resolve(drivetrain)
+    ratios = plant.speed_ratios(drive_shaft)
+    return {p.name: p.driver_teeth * ratios[p.driver_shaft] * speed / (2 * math.pi) for p in plant.meshes}
 
 
-def frequencies_of_interest(drivetrain: c.Drivetrain, drive_shaft: str, max_speed: float, mesh_harmonics: int):
-    """``(highest natural frequency, highest mesh harmonic)`` at ``max_speed`` [Hz]."""
-    modes = linear_modes(drivetrain)
-    mesh = max(mesh_frequencies(drivetrain, drive_shaft, max_speed).values(), default=0.0)
-    return float(np.max(modes.natural_frequencies, initial=0.0)), mesh_harmonics * mesh
+def frequencies_of_interest(drivetrain: c.Drivetrain, drive_shaft: str, max_speed: float, mesh_harmonics: int,
+                            all_modes: bool = False):
+    """``(highest natural frequency of interest, highest mesh harmonic)`` at ``max_speed`` [Hz].
+
+    The modes of interest are those the mesh harmonics can excite: natural frequencies up to
+    :data:`MODE_CUTOFF` times the highest harmonic. Generalized-alpha damps the modes far
+    above them numerically (spectral radius below 1), so they need not set the step;
+    ``all_modes`` counts every mode (an explicit integrator is unstable above its limit).
+    """
+    natural = linear_modes(drivetrain).natural_frequencies
+    mesh = mesh_harmonics * max(mesh_frequencies(drivetrain, drive_shaft, max_speed).values(), default=0.0)
+    if not all_modes:
+        natural = natural[natural <= MODE_CUTOFF * mesh]
+    return float(np.max(natural, initial=0.0)), mesh
 
 
 def choose_step(drivetrain: c.Drivetrain, drive_shaft: str, max_speed: float, solver: SolverSettings) -> float:
@@ -105,13 +136,14 @@ def choose_step(drivetrain: c.Drivetrain, drive_shaft: str, max_speed: float, so
     Raises
     ------
     ScenarioError
-        When a given step leaves fewer than ``solver.steps_per_period`` steps per period of
-        the highest natural frequency (the mesh mode).
+        When a given step leaves fewer than 20 steps per period of the highest natural
+        frequency of interest.
     """
     if solver.steps_per_period < 20 or solver.steps_per_mode_period < 20:
         raise ScenarioError(f"steps per period must be >= 20, got {solver.steps_per_period} "
                             f"and {solver.steps_per_mode_period} per mode period")
-    natural, mesh = frequencies_of_interest(drivetrain, drive_shaft, max_speed, solver.mesh_harmonics)
+    natural, mesh = frequencies_of_interest(drivetrain, drive_shaft, max_speed, solver.mesh_harmonics,
+                                            all_modes=solver.method != "generalized_alpha")
     if solver.step is None:
         return 1.0 / max(solver.steps_per_period * mesh, solver.steps_per_mode_period * natural)
     if not solver.step > 0:
@@ -123,20 +155,47 @@ def choose_step(drivetrain: c.Drivetrain, drive_shaft: str, max_speed: float, so
 
 
 def settling_time(drivetrain: c.Drivetrain, drive_shaft: str) -> float:
-    """Time for the vibration modes, with the drive shaft held, to decay by 1e3 [s].
+    """Time for the free drivetrain's vibration modes to decay by :data:`SETTLING_DECAY` [s].
 
-    The drive's own slow mode is not counted: the scenario starts in static equilibrium at
-    the operating speed, so it is hardly excited.
+    The nominal scenario starts close to its periodic steady state
+    (:func:`~pbmva_exudyn.drivetrain.periodic_start.periodic_start`), so only a second-order
+    transient is left to settle, and the drive's controller mode is hardly excited. The modes
+    are those of the free drivetrain: holding the drive shaft, as a stiff drive would, adds
+    a mode that the 5 Hz controller does not have (on the wind-turbine pair a 153 Hz slow-
+    shaft mode decaying at 50 /s, 5x slower than the real mesh mode).
     """
-    modes = linear_modes(drivetrain, grounded=(drive_shaft,))
+    modes = linear_modes(drivetrain)
     rates = modes.decay_rates[modes.frequencies > 0]
     if rates.size and np.min(rates) <= 0:
         raise ScenarioError(f"drivetrain {drivetrain.name!r} has an undamped mode: it never settles")
     return float(SETTLING_DECAY / np.min(rates)) if rates.size else 0.0
 
 
-def _solve(dt, drive_shaft, speed, max_speed, end_time, solver, scenario, window, extra, drive_angle=0.0,
-           breakpoint=None):
+def check_size(dt: c.Drivetrain, end_time: float, step: float, store_from: float, solver: SolverSettings) -> int:
+    """Steps of a run, after checking them and the memory of its stored results against the caps.
+
+    Raises
+    ------
+    ScenarioError
+        Above ``solver.max_steps`` or ``solver.max_memory``, with the numbers and how to
+        raise the cap, before anything is built or solved.
+    """
+    steps = end_time / step
+    if not math.isfinite(steps) or steps > solver.max_steps:
+        raise ScenarioError(f"{end_time:.4g} s at a step of {step:.3g} s would take {steps:.3g} steps, above the "
+                            f"cap of {solver.max_steps:.3g} (SolverSettings.max_steps, --max-steps)")
+    values = 1 + 2 * (len(dt.shafts) + len(dt.of_type(c.TunedMassDamper))) + 3 * len(dt.of_type(c.GearMesh)) + 4
+    stored = (end_time - min(store_from, end_time)) / (step * solver.output_every)
+    memory = stored * values * _BYTES_PER_VALUE
+    if memory > solver.max_memory:
+        raise ScenarioError(f"storing {stored:.3g} samples of {values} values would take {memory / 1e9:.3g} GB, above "
+                            f"the cap of {solver.max_memory / 1e9:.3g} GB (SolverSettings.max_memory, --max-memory); "
+                            "a shorter run, a larger output_every or a coarser step need less")
+    return int(round(steps))
+
+
+def _solve(dt, drive_shaft, speed, max_speed, end_time, solver, scenario, window, extra, initial,
+           breakpoint=None, store_from=0.0):
     if solver.formulation == "linear":
         # the linear element has K_ave: statics and results must use the same stiffness
         dt = dt.with_constant_stiffness()
@@ -144,21 +203,32 @@ def _solve(dt, drive_shaft, speed, max_speed, end_time, solver, scenario, window
     if breakpoint and solver.step is None:
         # a kink of the speed profile between two steps would leave a velocity transient
         step = breakpoint / math.ceil(breakpoint / step)
-    transitions = {name: solver.ramp_steps * step * f
-                   for name, f in mesh_frequencies(dt, drive_shaft, max_speed).items()}
-    system = build(dt, static_state(dt, drive_shaft, speed, drive_angle=drive_angle), solver.formulation,
-                   transitions)
     method = solver.method
     if method != "generalized_alpha" and dt.of_type(c.SpeedSource):
         raise ScenarioError(f"method {method!r} cannot drive a speed source in exudyn (the prescribed angle is "
                             "dropped): use generalized_alpha or a speed-controlled run-up")
-    raw = system.solve(end_time, step, solver.spectral_radius, solver.output_every, method)
+    steps = check_size(dt, end_time, step, store_from, solver)
+    transitions = {name: solver.ramp_steps * step * f
+                   for name, f in mesh_frequencies(dt, drive_shaft, max_speed).items()}
+    system = build(dt, initial(dt), solver.formulation, transitions)
+    options = dict(store_from=store_from, newton_tolerance=solver.newton_tolerance)
+    if solver.progress and steps > PROGRESS_STEPS:
+        bar = tqdm(total=steps, unit="step", unit_scale=True, desc=f"{scenario} {dt.name}", file=sys.stderr,
+                   disable=not sys.stderr.isatty(), leave=False)
+        options.update(chunk_steps=math.ceil(steps / 10), progress=lambda done: bar.update(done - bar.n))
+    else:
+        bar = None
+    try:
+        raw = system.solve(end_time, step, solver.spectral_radius, solver.output_every, method, **options)
+    finally:
+        if bar is not None:
+            bar.close()
     return Result.from_raw(raw, system, scenario, drive_shaft, window,
                            dict(extra, step_s=step, formulation=solver.formulation, method=method))
 
 
 def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSettings = ControllerSettings(),
-            solver: SolverSettings = SolverSettings(), *, revolutions: int = 2, settle_time: float | None = None,
+            solver: SolverSettings = SolverSettings(), *, revolutions: int = 1, settle_time: float | None = None,
             end_time: float | None = None) -> Result:
     """Quasi-steady operation at a speed and load (the optimization's virtual experiment).
 
@@ -170,7 +240,8 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
     controller : ControllerSettings
     solver : SolverSettings
     revolutions : int
-        Whole drive-shaft revolutions in the evaluation window [-].
+        Whole drive-shaft revolutions in the evaluation window [-] (the order analysis
+        starts :data:`ORDER_MARGIN` of a revolution earlier).
     settle_time : float, optional
         Time before the window [s]; by default :func:`~pbmva_exudyn.drivetrain.scenarios.settling_time`.
     end_time : float, optional
@@ -193,10 +264,14 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
     elif end_time < needed * (1 - 1e-9):
         raise ScenarioError(f"end time {end_time:g} s is shorter than the settling time {settle:.4g} s plus "
                             f"the {revolutions}-revolution window {window:.4g} s (= {needed:.4g} s)")
+    analysis_start = max(0.0, end_time - window - ORDER_MARGIN * 2 * math.pi / op.speed)
     extra = dict(gains, speed_rpm=op.speed_rpm, load_torque_Nm=op.load_torque, settle_time_s=settle,
-                 revolutions=revolutions)
+                 revolutions=revolutions, analysis_start_s=analysis_start)
+
+    def start(drivetrain):
+        return periodic_start(drivetrain, op.drive_shaft, op.speed, (gains["kp_Nms_per_rad"], gains["ki_Nm_per_rad"]))
     return _solve(dt, op.drive_shaft, op.speed, op.speed, end_time, solver, "nominal",
-                  (end_time - window, end_time), extra)
+                  (end_time - window, end_time), extra, start, store_from=analysis_start)
 
 
 def runup(plant: c.Drivetrain, op: OperatingPoint, runup: RunupSettings = RunupSettings(),
@@ -217,8 +292,11 @@ def runup(plant: c.Drivetrain, op: OperatingPoint, runup: RunupSettings = RunupS
     end_time = runup.ramp_time + runup.hold_time
     extra = dict(gains, end_speed_rpm=runup.end_speed / RPM, ramp_time_s=runup.ramp_time,
                  start_speed_rpm=runup.start_speed / RPM, load_torque_Nm=op.load_torque)
+    def start(drivetrain):
+        return static_state(drivetrain, op.drive_shaft, runup.start_speed,
+                            drive_angle=_mid_zone_angle(drivetrain, op.drive_shaft))
     return _solve(dt, op.drive_shaft, runup.start_speed, runup.end_speed, end_time, solver, "runup",
-                  (0.0, end_time), extra, drive_angle=_mid_zone_angle(dt, op.drive_shaft), breakpoint=runup.ramp_time)
+                  (0.0, end_time), extra, start, breakpoint=runup.ramp_time)
 
 
 def _mid_zone_angle(drivetrain: c.Drivetrain, drive_shaft: str) -> float:
@@ -228,7 +306,7 @@ def _mid_zone_angle(drivetrain: c.Drivetrain, drive_shaft: str) -> float:
     the drive torque is small, and the Newton iteration cannot settle between the two
     branches of the jump; half a two-pair zone away the start is smooth.
     """
-    for p in resolve_meshes(drivetrain):
+    for p in resolve(drivetrain).meshes:
         if p.driver_shaft == drive_shaft and not p.constant_stiffness:
             return 0.5 * (p.contact_ratio - 1.0) * 2 * math.pi / p.driver_teeth
     return 0.0

@@ -152,6 +152,19 @@ class SolverSettings:
         states before the ramp (``MeshParameters.switch_forces``). In a run-up the width is fixed
         at the top speed, so at a tenth of it a ramp lasts 20 steps (0.2 ms on the wind
         turbine, 7 % of the mesh mode's period).
+    newton_tolerance : float
+        Relative tolerance of generalized-alpha's Newton iteration [-]. Measured on the
+        wind-turbine pair: 1e-4 takes one Newton iteration a step instead of two (solve
+        0.67x) with the contact-force p2p unchanged.
+    max_steps : float
+        A run of more steps is refused before it starts, with how to raise the cap [-]:
+        5e7 steps take minutes (about 2 us each on the wind-turbine pair).
+    max_memory : float
+        A run whose stored results would exceed this is refused before it starts [B]. A
+        nominal run stores its window only; a run-up stores every step.
+    progress : bool
+        Show a progress bar on stderr (a terminal only) for a run of more than
+        :data:`~pbmva_exudyn.drivetrain.scenarios.PROGRESS_STEPS` steps.
     """
 
     step: float | None = None
@@ -163,6 +176,10 @@ class SolverSettings:
     formulation: str = "symbolic"
     output_every: int = 1
     ramp_steps: float = 2.0
+    newton_tolerance: float = 1e-4
+    max_steps: float = 5e7
+    max_memory: float = 1.5e9
+    progress: bool = False
 
 
 @dataclass(frozen=True)

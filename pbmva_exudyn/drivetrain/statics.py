@@ -22,7 +22,7 @@ import numpy as np
 
 from . import components as c
 from .builder import InitialState
-from .gear_pair import resolve_meshes
+from .plant import resolve
 
 
 def static_state(drivetrain: c.Drivetrain, drive_shaft: str, speed: float, time: float = 0.0,
@@ -53,7 +53,8 @@ def static_state(drivetrain: c.Drivetrain, drive_shaft: str, speed: float, time:
     load = np.zeros(n)
     for element in drivetrain.of_type(c.LoadTorque):
         load[index[element.shaft]] -= float(element.at(time))
-    meshes = resolve_meshes(drivetrain)
+    plant = resolve(drivetrain)
+    meshes = plant.meshes
     angles = np.zeros(n)
     drive = index[drive_shaft]
     angles[drive] = drive_angle
@@ -79,7 +80,7 @@ def static_state(drivetrain: c.Drivetrain, drive_shaft: str, speed: float, time:
             raise ValueError(f"drivetrain {drivetrain.name!r}: a shaft is not held by any stiffness, "
                              "so it has no static equilibrium") from None
     reaction = stiffness[drive] @ angles - load[drive] - preload[drive]
-    ratios = drivetrain.speed_ratios(drive_shaft)
+    ratios = plant.speed_ratios(drive_shaft)
     state_angles = {s: float(angles[index[s]]) for s in shafts}
     speeds = {s: speed * ratios[s] for s in shafts}
     for tmd in drivetrain.of_type(c.TunedMassDamper):
