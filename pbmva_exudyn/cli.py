@@ -1,13 +1,18 @@
 """The ``pbmva`` command line: ``pbmva --help`` lists the subcommands.
 
-Every input problem ends in one line ``pbmva: error: ...`` and exit status 2; a solver
-failure in one line with the time reached and exit status 1; never a traceback.
+What a command exists to show (its table, ``table.md``, the model list) goes to stdout.
+Everything else goes through :mod:`logging` to stderr as ``pbmva: message``: the files
+written and the progress at INFO, warnings and errors; ``--quiet`` keeps only warnings and
+errors (and no progress bars), ``--verbose`` adds DEBUG. Every input problem, a bad option
+included, ends in one line ``pbmva: error: ...`` and exit status 2; a solver failure in one
+line with the time reached and exit status 1; no traceback unless ``--verbose``.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import logging
 import math
 import sys
 from pathlib import Path
@@ -16,9 +21,49 @@ from .version import __version__
 
 EXIT_INPUT, EXIT_SOLVER = 2, 1
 
+logger = logging.getLogger(__name__)
+
+_HANDLER_NAME = "pbmva-cli"
+
 
 class InputError(ValueError):
     """A bad command-line value."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with the tool's one-line errors: ``pbmva: error: ...``, exit status 2, no usage block."""
+
+    def error(self, message):
+        self.exit(EXIT_INPUT, f"pbmva: error: {message} (see `{self.prog} --help`)\n")
+
+
+def _configure_logging(level):
+    """One handler on stderr for the package's loggers, ``pbmva: message``, at ``level``.
+
+    The handler of an earlier call is replaced, not added to: a handler keeps the stream it
+    was made with, and an in-process caller (a test) may have swapped ``sys.stderr`` since.
+    """
+    package = logging.getLogger(__package__)
+    for old in [h for h in package.handlers if h.get_name() == _HANDLER_NAME]:
+        package.removeHandler(old)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.set_name(_HANDLER_NAME)
+    handler.setFormatter(logging.Formatter("pbmva: %(message)s"))
+    package.addHandler(handler)
+    package.setLevel(level)
+    # the command line owns stderr: an application's root handlers would print every line twice
+    package.propagate = False
+
+
+def _progress(args) -> bool:
+    """Progress bars unless --no-progress or --quiet (tqdm shows them only on a terminal)."""
+    return not getattr(args, "no_progress", False) and args.log_level <= logging.INFO
+
+
+def _wrote(*paths):
+    """One INFO line per file written."""
+    for path in paths:
+        logger.info("wrote %s", path)
 
 
 def _positive(kind):
@@ -36,7 +81,9 @@ def _positive(kind):
 def _load(args):
     from .drivetrain.model_file import load_model
 
-    return load_model(args.model)
+    model = load_model(args.model)
+    logger.debug("model %s from %s", model.name, model.path)
+    return model
 
 
 def _operating_point(model, args):
@@ -53,7 +100,11 @@ def _operating_point(model, args):
 def _solver(args):
     from .drivetrain.settings import SolverSettings
 
-    return SolverSettings(step=getattr(args, "step", None), formulation=getattr(args, "formulation", "symbolic"))
+    defaults = SolverSettings()
+    return SolverSettings(step=getattr(args, "step", None), formulation=getattr(args, "formulation", "symbolic"),
+                          max_steps=getattr(args, "max_steps", None) or defaults.max_steps,
+                          max_memory=(getattr(args, "max_memory", None) or defaults.max_memory / 1e9) * 1e9,
+                          progress=args.log_level <= logging.INFO)
 
 
 def _plant_with_absorber(model, args):
@@ -70,7 +121,9 @@ def _plant_with_absorber(model, args):
     return plant
 
 
-def _print_table(rows):
+def _print_table(title, rows):
+    """A command's table on stdout: its title line, then one ``quantity  value`` line per row."""
+    print(title)
     width = max(len(k) for k, _ in rows)
     for key, value in rows:
         text = f"{value:.6g}" if isinstance(value, float) else str(value)
@@ -80,36 +133,40 @@ def _print_table(rows):
 def cmd_stiffness(args):
     """Mesh stiffness of every mesh of a model (ISO 6336-1 average, Cai-Hayashi K_m)."""
     from .drivetrain.gear_pair import resolve_meshes
-    from .drivetrain.plots import plot_mesh_stiffness
+    from .drivetrain.plots import plot_mesh_stiffness, save_figure
     from .files import write_json
 
     model = _load(args)
     summaries = [p.stiffness_summary() for p in resolve_meshes(model.drivetrain)]
     for s in summaries:
-        print(f"{model.name}: mesh {s['mesh']}")
-        _print_table([("contact ratio [-]", f"{s['contact_ratio']:.4f}"),
-                      ("c' single stiffness [N/(mm um)]", f"{s['single_stiffness_N_per_mm_um']:.4f}"),
-                      ("c_gamma_alpha mesh stiffness [N/(mm um)]", f"{s['mesh_stiffness_N_per_mm_um']:.4f}"),
-                      ("K_ave [N/um]", f"{s['k_ave_N_per_m'] / 1e6:.2f}"),
-                      ("K_m min / max [N/um]", f"{s['k_min_N_per_m'] / 1e6:.2f} / {s['k_max_N_per_m'] / 1e6:.2f}"),
-                      ("mesh mode of the pair alone [Hz]", f"{s['natural_frequency_Hz']:.1f}")])
+        rows = [("contact ratio [-]", f"{s['contact_ratio']:.4f}"),
+                ("c' single stiffness [N/(mm um)]", f"{s['single_stiffness_N_per_mm_um']:.4f}"),
+                ("c_gamma_alpha mesh stiffness [N/(mm um)]", f"{s['mesh_stiffness_N_per_mm_um']:.4f}"),
+                ("K_ave [N/um]", f"{s['k_ave_N_per_m'] / 1e6:.2f}"),
+                ("K_m min / max [N/um]", f"{s['k_min_N_per_m'] / 1e6:.2f} / {s['k_max_N_per_m'] / 1e6:.2f}"),
+                ("mesh mode of the pair alone [Hz]", f"{s['natural_frequency_Hz']:.1f}")]
+        _print_table(f"{model.name}: mesh {s['mesh']}", rows)
     if args.json:
         write_json(args.json, summaries[0] if len(summaries) == 1 else {"meshes": summaries})
+        _wrote(args.json)
     if args.plot:
-        plot_mesh_stiffness(model.drivetrain, path=args.plot, cycles=args.cycles)
+        _wrote(*save_figure(plot_mesh_stiffness(model.drivetrain, cycles=args.cycles), args.plot))
     return 0
 
 
-def _write_result(result, args, extra=None):
+def _write_result(result, args):
+    from .drivetrain.plots import save_figure
     from .files import write_json
 
-    summary = dict(result.summary(), **(extra or {}))
+    summary = result.summary()
     if args.json:
         write_json(args.json, summary)
-    if getattr(args, "npz", None):
+        _wrote(args.json)
+    if args.npz:
         result.save_npz(args.npz)
+        _wrote(args.npz)
     if args.plot:
-        result.plot(path=args.plot)
+        _wrote(*save_figure(result.plot(), args.plot))
     return summary
 
 
@@ -131,8 +188,6 @@ def cmd_simulate(args):
             runup = dataclasses.replace(runup, end_speed=op.speed)
         result = scenarios.runup(plant, op, runup, _solver(args))
     m = _write_result(result, args)
-    print(f"{model.name}: {args.scenario} scenario, {m['steps']} steps of {m['step_s']:.3g} s "
-          f"in {m['solve_time_s']:.2f} s")
     rows = [("contact force mean [kN]", m["contact_force_mean_N"] / 1e3),
             ("contact force p2p [kN]", m["contact_force_p2p_N"] / 1e3),
             ("transmitted torque p2p [kNm]", m["transmitted_torque_p2p_Nm"] / 1e3),
@@ -140,7 +195,8 @@ def cmd_simulate(args):
     rows += [(f"order {o} amplitude [kN]", a / 1e3) for o, a in m.get("order_amplitudes_N", {}).items()]
     if "kp_Nms_per_rad" in m:
         rows.append(("PI gains Kp [Nms/rad], Ki [Nm/rad]", f"{m['kp_Nms_per_rad']:.4g}, {m['ki_Nm_per_rad']:.4g}"))
-    _print_table(rows)
+    _print_table(f"{model.name}: {args.scenario} scenario, {m['steps']} steps of {m['step_s']:.3g} s "
+                 f"in {m['solve_time_s']:.2f} s", rows)
     return 0
 
 
@@ -151,15 +207,15 @@ def cmd_tmd(args):
 
     model = _load(args)
     s = tmd_summary(model, speed_rpm=args.speed)
-    print(f"{model.name}: Den Hartog TMD for order {s['target_order']:g} at {s['speed_rpm']:g} rpm")
     rows = [("mass ratio mu [-]", s["mu"]), ("f_TMD [Hz]", s["f_tmd_Hz"]),
             ("K_TMD [Nm/rad]", s["k_tmd_Nm_per_rad"]), ("c_TMD [Nms/rad]", s["c_tmd_Nms_per_rad"])]
     for name, v in s.get("variants", {}).items():
         rows.append((f"{name}: J, K, c", f"{v['inertia_kg_m2']:g} kg m^2, {v['k_tmd_Nm_per_rad']:.4g} Nm/rad, "
                                           f"{v['c_tmd_Nms_per_rad']:.5g} Nms/rad"))
-    _print_table(rows)
+    _print_table(f"{model.name}: Den Hartog TMD for order {s['target_order']:g} at {s['speed_rpm']:g} rpm", rows)
     if args.json:
         write_json(args.json, s)
+        _wrote(args.json)
     return 0
 
 
@@ -171,34 +227,35 @@ def cmd_optimize(args):
     orders = _int_list(args.orders, "--orders") if args.orders else None
     run_design_study(model, orders=orders, combinations=args.combinations, backend=args.backend,
                      budget=args.budget, workers=args.workers, out_dir=args.out, resume=args.resume,
-                     seed=args.seed, progress=not args.no_progress, cost=args.cost, speed_rpm=args.speed,
+                     seed=args.seed, progress=_progress(args), cost=args.cost, speed_rpm=args.speed,
                      torque_Nm=args.torque)
-    out = Path(args.out)
-    print((out / "table.md").read_text(), end="")
-    print(f"written to {out}/: table.md, table.csv, table.json, best_absorber.json, study.json, validation_*.png, "
-          "evaluations.jsonl")
+    print((Path(args.out) / "table.md").read_text(), end="")
     return 0
 
 
 def cmd_runup(args):
     """Run-up of one system with order analysis and a waterfall."""
-    from .study.commands import runup_study
+    from .study.commands import runup_study, runup_table
 
     model = _load(args)
-    runup_study(model, _plant_with_absorber(model, args), to_rpm=args.to, ramp_time=args.ramp_time,
-                waterfall=args.waterfall, json_path=args.json, controlled=args.controlled)
+    data = runup_study(model, _plant_with_absorber(model, args), to_rpm=args.to, ramp_time=args.ramp_time,
+                       waterfall=args.waterfall, json_path=args.json, controlled=args.controlled)
+    _print_table(*runup_table(data))
+    if data["note"]:
+        print(f"  note: {data['note']}")
     return 0
 
 
 def cmd_sweep(args):
     """Nominal-scenario sweep over speeds and torques of one system."""
-    from .study.commands import sweep_study
+    from .study.commands import sweep_study, sweep_table
 
     model = _load(args)
     speeds = [float(v) for v in _number_list(args.speeds, "--speeds")]
     torques = [float(v) for v in _number_list(args.torques, "--torques")]
-    sweep_study(model, _plant_with_absorber(model, args), speed_fractions=speeds, torque_fractions=torques,
-                workers=args.workers, json_path=args.json, plot=args.plot, progress=not args.no_progress)
+    data = sweep_study(model, _plant_with_absorber(model, args), speed_fractions=speeds, torque_fractions=torques,
+                       workers=args.workers, json_path=args.json, plot=args.plot, progress=_progress(args))
+    _print_table(*sweep_table(data))
     return 0
 
 
@@ -206,7 +263,18 @@ def cmd_reproduce(args):
     """The paper study in one command, on the shipped models."""
     from .study.paper import reproduce
 
-    reproduce(args.out, quick=args.quick, workers=args.workers, progress=not args.no_progress)
+    reproduce(args.out, quick=args.quick, workers=args.workers, progress=_progress(args))
+    return 0
+
+
+def cmd_draw(args):
+    """Draw the drivetrain graph of a model: shafts, gears, meshes, springs, absorbers, drive and load."""
+    from .drivetrain.topology import plot_topology
+
+    model = _load(args)
+    plot_topology(_plant_with_absorber(model, args), path=args.plot, operating_point=model.operating_point)
+    suffix = Path(args.plot).suffix
+    _wrote(*([args.plot] if suffix else [f"{args.plot}.png", f"{args.plot}.svg"]))
     return 0
 
 
@@ -236,15 +304,45 @@ def _int_list(text, option):
     return [int(v) for v in values]
 
 
+def _step_help():
+    """--step's help: the default rule of ``choose_step``, with the numbers it uses."""
+    from .drivetrain.scenarios import MODE_CUTOFF
+    from .drivetrain.settings import SolverSettings
+
+    s = SolverSettings()
+    return (f"fixed time step [s]. Default: {s.steps_per_period} steps per period of mesh harmonic "
+            f"{s.mesh_harmonics} at the top speed (nominal, or the run-up's end) or {s.steps_per_mode_period} per "
+            f"period of the highest natural frequency up to {MODE_CUTOFF:g} times that harmonic, whichever step is "
+            "smaller (a run-up shortens it to end its ramp on a step); a given step must leave 20 steps per period "
+            f"of that mode. The stiffness jumps are simulated as ramps {s.ramp_steps:g} steps wide")
+
+
+def _verbosity_args(parser, default):
+    """--quiet / --verbose, on the top parser (``default`` INFO) and on every command (``default``
+    SUPPRESS, so that a command's parser leaves the top parser's value alone)."""
+    g = parser.add_mutually_exclusive_group()
+    g.add_argument("-q", "--quiet", dest="log_level", action="store_const", const=logging.WARNING, default=default,
+                   help="only the command's output, warnings and errors: no progress bars, no info lines")
+    g.add_argument("-v", "--verbose", dest="log_level", action="store_const", const=logging.DEBUG, default=default,
+                   help="debug messages too, and the traceback of an error")
+
+
 def _parser():
-    p = argparse.ArgumentParser(prog="pbmva", description="Gearbox torsional dynamics with time-varying mesh "
-                                "stiffness on EXUDYN, and phase bound magnetic vibration absorber (PBMVA) design.")
+    from .drivetrain.settings import SolverSettings
+
+    solver_defaults = SolverSettings()
+    p = _Parser(prog="pbmva", description="Gearbox torsional dynamics with time-varying mesh stiffness on EXUDYN, "
+                "and phase bound magnetic vibration absorber (PBMVA) design.",
+                epilog="Results go to stdout; the files written, progress, warnings and errors to stderr as "
+                "'pbmva: ...'. -q/--quiet and -v/--verbose go before or after COMMAND.")
     p.add_argument("--version", action="version", version=f"pbmva-exudyn {__version__}")
+    _verbosity_args(p, logging.INFO)
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def command(name, func, help_text):
         q = sub.add_parser(name, help=help_text, description=func.__doc__)
         q.set_defaults(func=func)
+        _verbosity_args(q, argparse.SUPPRESS)
         return q
 
     def model_arg(q):
@@ -278,9 +376,13 @@ def _parser():
     operating_args(q)
     q.add_argument("--end-time", type=_positive(float), metavar="S",
                    help="simulated time [s]; nominal: must cover settling + window; runup: the ramp time")
-    q.add_argument("--step", type=_positive(float), metavar="S", help="time step [s] (default: from the highest "
-                   "frequency of interest, 20 steps a period)")
-    q.add_argument("--revolutions", type=int, default=2, help="nominal: whole revolutions in the window (default 2)")
+    q.add_argument("--step", type=_positive(float), metavar="S", help=_step_help())
+    q.add_argument("--revolutions", type=int, default=1, help="nominal: whole revolutions in the window (default 1)")
+    q.add_argument("--max-steps", type=_positive(float), metavar="N",
+                   help=f"refuse a run of more steps (default {solver_defaults.max_steps:.3g})")
+    q.add_argument("--max-memory", type=_positive(float), metavar="GB",
+                   help=f"refuse a run whose stored results need more [GB] (default "
+                   f"{solver_defaults.max_memory / 1e9:g})")
     q.add_argument("--formulation", choices=("symbolic", "python", "linear"), default="symbolic",
                    help="symbolic: compiled user functions (default); python: plain Python user functions "
                    "(cross-check, slower); linear: constant stiffness, no contact loss")
@@ -288,6 +390,12 @@ def _parser():
     q.add_argument("--json", metavar="FILE", help="write the summary metrics as JSON")
     q.add_argument("--npz", metavar="FILE", help="write all time histories as NPZ")
     q.add_argument("--plot", metavar="FILE", help="plot the contact force over time")
+
+    q = command("draw", cmd_draw, "the drivetrain graph of a model: shafts, gears, meshes, springs, absorbers, "
+                "drive and load (PNG or SVG)")
+    model_arg(q)
+    absorber_args(q)
+    q.add_argument("--plot", metavar="FILE", required=True, help="the figure (.png, .svg, or no suffix for both)")
 
     q = command("tmd", cmd_tmd, "Den Hartog TMD tuning beside the paper's values")
     model_arg(q)
@@ -324,9 +432,10 @@ def _parser():
     q = command("sweep", cmd_sweep, "steady-state sweep over speed and torque of one system")
     model_arg(q)
     absorber_args(q)
-    q.add_argument("--speeds", default="0.5,0.6,0.7,0.8,0.9,1.0", metavar="LIST",
-                   help="speed fractions of nominal (default 0.5,...,1.0)")
-    q.add_argument("--torques", default="1.0", metavar="LIST", help="torque fractions of nominal (default 1.0)")
+    q.add_argument("--speeds", default="0.5,0.6,0.7,0.8,0.9,1.0", metavar="FRACTIONS",
+                   help="speed fractions of the model's nominal speed, e.g. 0.5,0.75,1.0 (default %(default)s)")
+    q.add_argument("--torques", default="1.0", metavar="FRACTIONS",
+                   help="load torque fractions of the model's nominal torque, e.g. 0.5,1.0 (default %(default)s)")
     q.add_argument("--workers", type=int, default=None, help="parallel worker processes")
     q.add_argument("--json", metavar="FILE", help="write the sweep as JSON")
     q.add_argument("--plot", metavar="FILE", help="plot contact-force p2p against speed")
@@ -342,24 +451,45 @@ def _parser():
     return p
 
 
+def _failed(message, status):
+    """Log the one-line ``message`` of a failure (with its traceback at DEBUG) and return the exit ``status``."""
+    logger.error(message)
+    logger.debug("where it failed:", exc_info=True)
+    return status
+
+
 def main(argv=None) -> int:
-    """Entry point of the ``pbmva`` console script."""
+    """Entry point of the ``pbmva`` console script.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after ``pbmva`` (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0, 1 for a solver failure, 2 for an input problem, 130 when interrupted.
+
+    Raises
+    ------
+    SystemExit
+        From argparse: status 2 for a bad command line (one line on stderr), 0 after
+        ``--help`` or ``--version``.
+    """
     from .drivetrain.builder import SolverError
 
-    parser = _parser()
-    args = parser.parse_args(argv)
+    args = _parser().parse_args(argv)
+    _configure_logging(args.log_level)
     try:
         return args.func(args)
     except SolverError as err:
-        print(f"pbmva: solver failure: {err}", file=sys.stderr)
-        return EXIT_SOLVER
+        return _failed(f"solver failure: {err}", EXIT_SOLVER)
     except (ValueError, OSError) as err:
         # ModelFileError, ScenarioError, InputError and option checks are all ValueErrors
-        print(f"pbmva: error: {err}", file=sys.stderr)
-        return EXIT_INPUT
+        return _failed(f"error: {err}", EXIT_INPUT)
     except KeyboardInterrupt:
-        print("pbmva: interrupted; finished evaluations are kept (rerun with --resume)", file=sys.stderr)
-        return 130
+        return _failed("interrupted; finished evaluations are kept (rerun with --resume)", 130)
 
 
 if __name__ == "__main__":

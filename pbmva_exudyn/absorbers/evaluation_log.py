@@ -281,7 +281,7 @@ class Evaluator:
     executor : concurrent.futures.Executor, optional
         Where simulations run (any object with ``submit``); inline without one.
     progress : tqdm-like, optional
-        Gets ``update(1)`` per evaluation and the best cost as postfix.
+        Gets ``update(1)`` per evaluation and the best cost as postfix (``best 13.31 kN``).
     on_evaluation : callable, optional
         Called with each newly simulated record after it was logged; an exception it
         raises (e.g. ``KeyboardInterrupt``) stops the study.
@@ -355,5 +355,7 @@ class Evaluator:
         if self.progress is None:
             return
         self._best = min(self._best, self.cost(record))
-        self.progress.set_postfix_str(f"best {self._best:.6g}", refresh=False)
+        # the metric's name ends in its unit, N or Nm: shown in kN or kNm
+        unit = self.metric.rpartition("_")[2]
+        self.progress.set_postfix_str(f"best {self._best / 1e3:.4g} k{unit}", refresh=False)
         self.progress.update(1)

@@ -22,6 +22,7 @@ Example
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import sys
@@ -173,9 +174,18 @@ class _Objective:
         return self.map([x])[0]
 
 
+@contextlib.contextmanager
 def _progress_bar(enabled, total):
-    return tqdm(total=total, unit="eval", desc="PBMVA design", file=sys.stderr, dynamic_ncols=True,
-                disable=not (enabled and sys.stderr.isatty()))
+    """tqdm bar of the evaluations on stderr (a terminal only) that ends at 100 % when the study does.
+
+    ``total`` is an estimate: a configuration that converges early stops short of its budget,
+    and a design asked for twice counts twice. A study that fails or is interrupted keeps its
+    bar where it stopped.
+    """
+    with tqdm(total=total, unit="eval", desc="PBMVA design", file=sys.stderr, dynamic_ncols=True,
+              disable=not (enabled and sys.stderr.isatty())) as bar:
+        yield bar
+        bar.total = bar.n
 
 
 def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", budget: int | None = None,
@@ -245,7 +255,8 @@ def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", 
                                        include_rotor_inertia=include_rotor_inertia)
     options = backends.BackendOptions(seed=int(seed), tolerance=float(tolerance))
     executor, own_pool = make_executor(workers)
-    total = 1 + 2 * len(orders) + len(confs) * (1 + budget)
+    # original, 2 probes per order, and per configuration its two analytic starts and its budget
+    total = 1 + 2 * len(orders) + len(confs) * (2 + budget)
     with EvaluationLog(log_path, problem.fingerprint, resume) as log, _progress_bar(progress, total) as bar, \
             backends.python_sigint():
         evaluator = Evaluator(problem, log, executor, bar, on_evaluation, cost)

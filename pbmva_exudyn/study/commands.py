@@ -1,10 +1,12 @@
-"""The ``pbmva runup`` and ``pbmva sweep`` commands: one system's run-up or sweep, its files and
-a table on stdout.
+"""The ``pbmva runup`` and ``pbmva sweep`` commands: one system's run-up or sweep, its files
+(each reported at INFO on this module's logger) and the rows of its table, which the command
+line prints.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 
 from ..drivetrain import components as c
@@ -15,15 +17,30 @@ from ..drivetrain.settings import RPM
 from ..analysis.sweeps import sweep_systems
 from ..absorbers.systems import system_label
 
+logger = logging.getLogger(__name__)
+
 
 def _absorbers_on(plant, shaft) -> bool:
     absorbers = plant.of_type(c.MagneticSpring, c.TunedMassDamper, c.ActiveRippleCancellation)
     return any(e.shaft == shaft for e in absorbers)
 
 
+def _write(data, json_path, figure_path, draw):
+    """The JSON and the figure a command was asked for (``draw(path)`` returns the files written), each
+    reported at INFO."""
+    written = []
+    if json_path:
+        write_json(json_path, data)
+        written.append(json_path)
+    if figure_path:
+        written += draw(figure_path)
+    for path in written:
+        logger.info("wrote %s", path)
+
+
 def runup_study(model, plant, to_rpm=None, ramp_time=None, waterfall=None, json_path=None,
                 controlled: bool = False) -> dict:
-    """One system's run-up (``pbmva runup``): waterfall figure, JSON of order slices and metrics, a table.
+    """One system's run-up (``pbmva runup``): waterfall figure and JSON of order slices and metrics.
 
     Parameters
     ----------
@@ -45,7 +62,8 @@ def runup_study(model, plant, to_rpm=None, ramp_time=None, waterfall=None, json_
     Returns
     -------
     dict
-        What the JSON holds.
+        What the JSON holds (:func:`runup_table` makes the table of it); ``note`` says when
+        the absorber cannot act.
 
     Raises
     ------
@@ -80,15 +98,29 @@ def runup_study(model, plant, to_rpm=None, ramp_time=None, waterfall=None, json_
                 "the absorber cannot act (use --controlled)")
     analysis = runup_analysis(name, plant, op, runup, model.controller if controlled else None)
     data = {"model": model.name, "note": note, **analysis.to_json()}
-    if json_path:
-        write_json(json_path, data)
-    if waterfall:
-        plot_waterfall(analysis, waterfall)
-    s, m = analysis.settings, analysis.metrics
+    _write(data, json_path, waterfall, lambda path: plot_waterfall(analysis, path)["paths"])
+    return data
+
+
+def runup_table(data) -> tuple:
+    """Title and ``(quantity, value)`` rows of ``pbmva runup``'s table.
+
+    Parameters
+    ----------
+    data : dict
+        What :func:`runup_study` returns.
+
+    Returns
+    -------
+    tuple
+        ``(title, rows)``: the model, system, speeds and drive; peaks, contact loss, order peaks
+        and solver numbers as text.
+    """
+    s, m = data["settings"], data["metrics"]
     drive = (f"PI-controlled motor (Kp {s['kp_Nms_per_rad']:.4g} Nms/rad, Ki {s['ki_Nm_per_rad']:.4g} Nm/rad)"
-             if controlled else "ideal speed source")
-    print(f"{model.name} ({name}): run-up {s['start_speed_rpm']:g}-{s['end_speed_rpm']:g} rpm in "
-          f"{s['ramp_time_s']:g} s, {drive}, load {s['load_torque_Nm']:g} Nm")
+             if s["controlled"] else "ideal speed source")
+    title = (f"{data['model']} ({data['system']}): run-up {s['start_speed_rpm']:g}-{s['end_speed_rpm']:g} rpm in "
+             f"{s['ramp_time_s']:g} s, {drive}, load {s['load_torque_Nm']:g} Nm")
     rows = [("highest contact force [kN] at [rpm]",
              f"{m['contact_force_max_N'] / 1e3:.2f} at {m['contact_force_max_speed_rpm']:.0f}"),
             ("lowest contact force [kN]", f"{m['contact_force_min_N'] / 1e3:.2f}"),
@@ -97,15 +129,12 @@ def runup_study(model, plant, to_rpm=None, ramp_time=None, waterfall=None, json_
              for o, a in m["order_peaks_N"].items()]
     rows += [("order analysis from [rpm]", str(round(s['analysis_start_speed_rpm']))),
              ("steps, step [s], solve time [s]", f"{s['steps']}, {s['step_s']:.3g}, {s['solve_time_s']:.2f}")]
-    print_rows(rows)
-    if note:
-        print(f"  note: {note}")
-    return data
+    return title, rows
 
 
 def sweep_study(model, plant, speed_fractions, torque_fractions, workers=None, json_path=None, plot=None,
                 progress: bool = True) -> dict:
-    """One system's steady-state sweep (``pbmva sweep``): JSON, p2p plot and a table.
+    """One system's steady-state sweep (``pbmva sweep``): JSON and p2p plot.
 
     Parameters
     ----------
@@ -124,7 +153,7 @@ def sweep_study(model, plant, speed_fractions, torque_fractions, workers=None, j
     Returns
     -------
     dict
-        What the JSON holds.
+        What the JSON holds (:func:`sweep_table` makes the table of it).
 
     Raises
     ------
@@ -142,24 +171,32 @@ def sweep_study(model, plant, speed_fractions, torque_fractions, workers=None, j
     sweep = sweep_systems(model, {name: plant}, speed_fractions, torque_fractions, workers=workers,
                           progress=progress)
     data = {"model": model.name, **sweep.to_json()}
-    if json_path:
-        write_json(json_path, data)
-    if plot:
-        plot_sweep(sweep, plot)
-    print(f"{model.name} ({name}): steady-state sweep, {len(sweep.speed_fractions) * len(sweep.torque_fractions)} "
-          f"points in {sweep.wall_time_s:.1f} s on {sweep.workers} worker(s)")
-    rows = []
-    for i, torque in enumerate(sweep.torque_Nm):
-        for j, speed in enumerate(sweep.speed_rpm):
-            p = sweep.points[name][i][j]
-            text = (f"failed: {p['error']}" if p["error"] else
-                    f"{p['contact_force_p2p_N'] / 1e3:.2f}" + (" (retried at twice the steps)" if p["retried"] else ""))
-            rows.append((f"{speed:.0f} rpm, {torque:.0f} Nm: contact-force p2p [kN]", text))
-    print_rows(rows)
+    _write(data, json_path, plot, lambda path: plot_sweep(sweep, path))
     return data
 
 
-def print_rows(rows):
-    width = max(len(k) for k, _ in rows)
-    for key, value in rows:
-        print(f"  {key:<{width}}  {value}")
+def sweep_table(data) -> tuple:
+    """Title and ``(quantity, value)`` rows of ``pbmva sweep``'s table: the contact-force p2p per point.
+
+    Parameters
+    ----------
+    data : dict
+        What :func:`sweep_study` returns (one system).
+
+    Returns
+    -------
+    tuple
+        ``(title, rows)``, the values as text (a failed point gives its error).
+    """
+    s = data["settings"]
+    (name,) = data.keys() - {"model", "settings"}
+    grid = data[name]["map"]
+    title = (f"{data['model']} ({name}): steady-state sweep, {len(grid['speed_rpm']) * len(grid['torque_Nm'])} "
+             f"points in {s['wall_time_s']:.1f} s on {s['workers']} worker(s)")
+    rows = []
+    for torque, points in zip(grid["torque_Nm"], grid["points"]):
+        for speed, p in zip(grid["speed_rpm"], points):
+            text = (f"failed: {p['error']}" if p["error"] else
+                    f"{p['contact_force_p2p_N'] / 1e3:.2f}" + (" (retried at twice the steps)" if p["retried"] else ""))
+            rows.append((f"{speed:.0f} rpm, {torque:.0f} Nm: contact-force p2p [kN]", text))
+    return title, rows

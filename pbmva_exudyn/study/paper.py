@@ -10,8 +10,8 @@ Example
 
 from __future__ import annotations
 
+import logging
 import platform
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,6 +23,8 @@ from ..files import write_atomic, write_json
 from .comparison_sections import SECTIONS as COMPARISON_SECTIONS
 from .sweep_sections import SECTIONS as SWEEP_SECTIONS
 from .table3 import section_table3
+
+logger = logging.getLogger(__name__)
 
 PAPER = {
     "k_ave_N_per_um": 451.47,
@@ -51,6 +53,18 @@ class StudyContext:
 
 def _fmt(value, digits=4):
     return f"{value:.{digits}g}"
+
+
+def section_topology(ctx: StudyContext):
+    """The drivetrain graphs of both models."""
+    from ..drivetrain.topology import plot_topology
+
+    ctx.report.heading("Drivetrains of the models")
+    for name in ("reference_gear_pair", "wind_turbine"):
+        model = ctx.models[name]
+        path = ctx.path(f"topology_{name}.png")
+        plot_topology(model.drivetrain, path=path, operating_point=model.operating_point)
+        ctx.report.figure(path, f"{name}: the drivetrain graph with the operating point's drive and load")
 
 
 def section_stiffness(ctx: StudyContext):
@@ -167,7 +181,7 @@ def section_tmd(ctx: StudyContext):
         "tuning uses inertias only, so the reading of the mesh damping does not change it.")
 
 
-SECTIONS = [section_stiffness, section_fig5_runup, section_nominal, section_table3, section_tmd,
+SECTIONS = [section_topology, section_stiffness, section_fig5_runup, section_nominal, section_table3, section_tmd,
             *COMPARISON_SECTIONS, *SWEEP_SECTIONS]
 
 
@@ -196,12 +210,13 @@ def reproduce(out, quick: bool = False, workers: int | None = None, progress: bo
     report = Report("pbmva-exudyn: reproduction of the PBMVA paper" + (" (quick)" if quick else ""))
     ctx = StudyContext(out, quick, workers, progress, report,
                        models={n: load_model(n) for n in ("reference_gear_pair", "wind_turbine")})
-    for section in SECTIONS:
+    for i, section in enumerate(SECTIONS, 1):
         t0 = time.perf_counter()
-        if progress:
-            print(f"pbmva reproduce: {section.__doc__.splitlines()[0]}", file=sys.stderr, flush=True)
+        logger.info("reproduce %d/%d: %s", i, len(SECTIONS), section.__doc__.splitlines()[0])
         section(ctx)
-        ctx.timings[section.__name__.removeprefix("section_")] = time.perf_counter() - t0
+        name = section.__name__.removeprefix("section_")
+        ctx.timings[name] = time.perf_counter() - t0
+        logger.debug("section %s took %.1f s", name, ctx.timings[name])
     total = time.perf_counter() - started
     import exudyn
     import numpy
@@ -216,4 +231,7 @@ def reproduce(out, quick: bool = False, workers: int | None = None, progress: bo
     md = out / "report.md"
     write_atomic(md, lambda tmp: Path(tmp).write_text(report.markdown(base=out)))
     write_atomic(out / "report.html", lambda tmp: Path(tmp).write_text(report.html()))
+    logger.info("wrote the figures and JSON of every section into %s", out)
+    logger.info("wrote %s", md)
+    logger.info("wrote %s", out / "report.html")
     return md
