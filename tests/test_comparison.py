@@ -22,9 +22,9 @@ from pbmva_exudyn.study.paper import StudyContext
 from pbmva_exudyn.absorbers.systems import SYSTEM_NAMES, ActiveSettings, named_systems
 
 # The 25+50+75 PBMVA of the Table 3 study, optimization.optimize(model, combinations="all",
-# workers=2) at the default budget (62.8 % contact-force p2p reduction at 1000 rpm / 15 kNm).
+# workers=2) at the default budget (63.1 % contact-force p2p reduction at 1000 rpm / 15 kNm).
 # The assertions below are on fresh simulations of it.
-ORDERS, AMPLITUDES, PHASES = (25, 50, 75), (1017.0, 717.0, 144.0), (-0.937, 0.073, -1.113)
+ORDERS, AMPLITUDES, PHASES = (25, 50, 75), (1013.0, 700.0, 15.0), (-0.918, -0.055, 1.018)
 SPEEDS = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 
 
@@ -59,7 +59,7 @@ def test_pbmva_lowers_the_contact_force_p2p_at_every_sweep_speed(sweep):
     assert np.all(np.isfinite(original)) and np.all(pbmva < original)
     assert sweeps.absorber_verdict(sweep, "pbmva")["worse_p2p_speeds_rpm"] == []
     # the design study's reduction at the design point
-    assert 100 * (1 - pbmva[-1] / original[-1]) == pytest.approx(62.8, abs=0.5)
+    assert 100 * (1 - pbmva[-1] / original[-1]) == pytest.approx(63.1, abs=0.5)
 
 
 def test_tmd_lowers_order_25_at_its_tuning_speed_and_is_worse_elsewhere(sweep):

@@ -143,8 +143,10 @@ class MeshParameters:
         states after it right to the second order but not the speeds inside it (they bend
         with the ramped acceleration, a first-order error of ``c d(delta)/dt`` that was 1.4 %
         of the p2p with the drivetrain-wide damping): so the states at the jump come from
-        the last two samples before the ramp, extrapolated with their acceleration. The
-        p2p then converges with the integration error instead of with where samples fall.
+        the last three samples before the ramp, the speed extrapolated as a parabola and the
+        angle as its integral (a linear speed left 0.6 % on a design with a 4.5 kNm order-75
+        spring, whose torque bends the speed within a step). The p2p then converges with the
+        integration error instead of with where samples fall.
         """
         if self.constant_stiffness:
             return np.empty(0)
@@ -159,16 +161,11 @@ class MeshParameters:
             i = np.nonzero(cycle[1:] != cycle[:-1])[0]
             jump = cycle[i + 1] + end
             at = time[i] + (jump - position[i]) / (position[i + 1] - position[i]) * (time[i + 1] - time[i])
-            # the last sample before the ramp starts, and one before it for the acceleration
+            # the last sample before the ramp starts, and two before it
             j = np.minimum(np.searchsorted(position, jump - 0.5 * self.transition, side="right") - 1, i)
-            keep = j >= 1
+            keep = j >= 2
             j, jump, at = j[keep], jump[keep], at[keep]
-            dt = at - time[j]
-            states = []
-            for q, w in zip(angles, speeds):
-                acceleration = (w[j] - w[j - 1]) / (time[j] - time[j - 1])
-                states.append((q[j] + w[j] * dt + 0.5 * acceleration * dt**2, w[j] + acceleration * dt))
-            (qa, wa), (qb, wb) = states
+            (qa, wa), (qb, wb) = (_extrapolate(time, q, w, j, at) for q, w in zip(angles, speeds))
             for side in (-1e-9, 1e-9):
                 # the driver a hair before or after the jump, the driven gear moved with it so
                 # that the deflection stays the extrapolated one
@@ -176,6 +173,18 @@ class MeshParameters:
                 driven = qb + (mesh_angle - qa) * self.driver_radius / self.driven_radius
                 forces.append(exact.contact_force(mesh_angle, driven, wa, wb))
         return np.concatenate(forces)
+
+
+def _extrapolate(time, angle, speed, j, at):
+    """``(angle, speed)`` at the times ``at`` from the parabola of the speed through the samples
+    ``j - 2, j - 1, j`` and its integral from sample ``j``."""
+    t0, t1 = time[j - 2] - time[j], time[j - 1] - time[j]
+    w0, w1, w2 = speed[j - 2], speed[j - 1], speed[j]
+    # speed = w2 + b tau + c tau^2 through the three samples, tau from sample j
+    c = ((w0 - w2) / t0 - (w1 - w2) / t1) / (t0 - t1)
+    b = (w1 - w2) / t1 - c * t1
+    tau = at - time[j]
+    return angle[j] + w2 * tau + b * tau**2 / 2.0 + c * tau**3 / 3.0, w2 + b * tau + c * tau**2
 
 
 NUMPY_KIT = SimpleNamespace(max=np.maximum, where=np.where, real=float, mesh_ops=mesh_stiffness.NUMPY_OPS)

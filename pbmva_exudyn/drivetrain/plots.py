@@ -23,16 +23,20 @@ COLOURS = {"original": "k", "pbmva": "tab:blue", "pbmva_active": "tab:green", "t
            "tmd_paper": "tab:orange"}
 
 
-def _figure(ax=None, size=(8, 4.5)):
+def _pyplot():
     import matplotlib
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def _figure(ax=None):
+    """``ax``'s figure and ``ax``, or a new 8 x 4.5 in figure and its axes."""
     if ax is not None:
         return ax.figure, ax
-    fig, ax = plt.subplots(figsize=size, layout="constrained")
-    return fig, ax
+    return _pyplot().subplots(figsize=(8, 4.5), layout="constrained")
 
 
 def save_figure(fig, path, formats=(".png",)):
@@ -74,47 +78,113 @@ _SIGNALS = {"contact_force": ("Contact force [kN]", 1e-3), "transmitted_torque":
 
 
 def plot_time_series(result, path=None, ax=None, signal="contact_force", label=None, mesh=None):
-    """A mesh signal over time; run-ups get a second axis with the drive speed [rpm]."""
+    """A mesh signal over time; run-ups get a second axis with the drive speed [rpm].
+
+    Parameters
+    ----------
+    result : Result
+    path : str or Path, optional
+        File (.png or .svg) to write.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw in; a new figure is made if omitted.
+    signal : {"contact_force", "transmitted_torque", "transmission_error"}
+    label : str, optional
+        Legend entry of the signal (default: its name and the mesh's).
+    mesh : str, optional
+        Mesh name (default the first).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     ylabel, scale = _SIGNALS[signal]
-    values = getattr(result, signal)[mesh or result.mesh.name]
+    mesh = mesh or result.mesh.name
+    values = getattr(result, signal)[mesh]
     fig, ax = _figure(ax)
-    ax.plot(result.time, values * scale, lw=0.5, label=label)
+    ax.plot(result.time, values * scale, lw=0.5, label=label or f"{signal.replace('_', ' ')} of mesh {mesh}")
     ax.set_xlabel("Time [s]")
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
+    handles = ax.get_legend_handles_labels()
     if result.scenario == "runup":
         speed = result.speeds[result.drive_shaft] / RPM
         twin = ax.twinx()
-        twin.plot(result.time, speed, color="tab:gray", lw=1.0)
+        twin.plot(result.time, speed, color="tab:gray", lw=1.0, label=f"speed of the {result.drive_shaft} shaft")
         twin.set_ylabel(f"Speed of {result.drive_shaft} shaft [rpm]", color="tab:gray")
+        handles = [a + b for a, b in zip(handles, twin.get_legend_handles_labels())]
     else:
-        ax.axvspan(*result.window, color="tab:green", alpha=0.08, label="evaluation window")
-    if label:
-        ax.legend(loc="upper left")
+        t0, t1 = result.window
+        span = ax.axvspan(t0, t1, color="tab:green", alpha=0.08, label=f"evaluation window {t0:.3f}-{t1:.3f} s")
+        handles = ([*handles[0], span], [*handles[1], span.get_label()])
+    # above the axes: a run-up's signal and speed leave no corner free
+    legend = ax.legend(*handles, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=len(handles[0]), frameon=False,
+                       fontsize="small")
+    # the signal's hairline would hardly show in the legend
+    legend.legend_handles[0].set_linewidth(1.5)
     if path:
         save_figure(fig, path)
     return fig
 
 
+ZOOM_MESH_PERIODS = 3
+"""Mesh periods [-] the zoom of :func:`plot_comparison` shows from the start of the evaluation window."""
+
+
+def _mesh_frequency(result) -> float:
+    """Mean first mesh-order frequency of a result in its evaluation window [Hz]."""
+    k = result.in_window()
+    shaft = result.order_shaft()
+    return result.default_orders()[0] * float(np.mean(result.speeds[shaft][k])) / (2 * math.pi)
+
+
 def plot_comparison(results: dict, path=None, window_only=True, title=""):
-    """Contact force and transmitted torque of several systems over time (paper Fig. 8)."""
-    fig, axes = _figure(size=(9, 6))[0], None
-    fig.clf()
-    axes = fig.subplots(2, 1, sharex=True)
+    """Contact force and transmitted torque of several systems over time (paper Fig. 8), with a zoom
+    on the first :data:`ZOOM_MESH_PERIODS` mesh periods of the evaluation window beside them.
+
+    Parameters
+    ----------
+    results : dict
+        Name -> Result; the first one's evaluation window is shown (and stated in the legend).
+    path : str or Path, optional
+        File (.png or .svg) to write.
+    window_only : bool
+        Draw only the evaluation window, its time counted from the window's start.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, axes = _pyplot().subplots(2, 2, figsize=(11, 6.5), layout="constrained", sharex="col", sharey="row",
+                                   width_ratios=(3, 1))
+    first = next(iter(results.values()))
+    t0, t1 = first.window
+    zoom = ZOOM_MESH_PERIODS / _mesh_frequency(first)
+    offset = t0 if window_only else 0.0
     for name, r in results.items():
         k = r.in_window() if window_only else slice(None)
-        t = r.time[k] - (r.time[k][0] if window_only else 0.0)
+        z = (r.time >= t0) & (r.time <= t0 + zoom)
         colour = COLOURS.get(name)
-        axes[0].plot(t, r.contact_force[r.mesh.name][k] * 1e-3, lw=0.8, color=colour, label=name)
-        axes[1].plot(t, r.transmitted_torque[r.mesh.name][k] * 1e-3, lw=0.8, color=colour, label=name)
-    axes[0].set_ylabel("Contact force [kN]")
-    axes[1].set_ylabel("Transmitted torque [kNm]")
-    axes[1].set_xlabel("Time in the evaluation window [s]" if window_only else "Time [s]")
-    for a in axes:
-        a.grid(True, alpha=0.3)
-        a.legend(loc="upper right")
+        for row, signal in enumerate((r.contact_force, r.transmitted_torque)):
+            values = signal[r.mesh.name] * 1e-3
+            axes[row, 0].plot(r.time[k] - offset, values[k], lw=0.8, color=colour, label=name)
+            axes[row, 1].plot(1e3 * (r.time[z] - t0), values[z], lw=1.2, color=colour)
+    for row, ylabel in enumerate(("Contact force [kN]", "Transmitted torque [kNm]")):
+        axes[row, 0].set_ylabel(ylabel)
+        axes[row, 0].axvspan(t0 - offset, t0 + zoom - offset, color="0.85", zorder=0)
+        for a in axes[row]:
+            a.grid(True, alpha=0.3)
+    axes[1, 0].set_xlabel("Time in the evaluation window [s]" if window_only else "Time [s]")
+    axes[1, 1].set_xlabel("Time in the window [ms]")
+    axes[0, 0].set_title("Whole evaluation window (grey: zoom)")
+    axes[0, 1].set_title(f"Zoom: first {ZOOM_MESH_PERIODS} mesh periods")
+    revolutions = first.settings.get("revolutions")
+    turns = f", {revolutions} revolutions of the {first.drive_shaft} shaft" if revolutions else ""
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncol=len(results),
+               title=f"evaluation window {t0:.3f}-{t1:.3f} s{turns}")
     if title:
-        axes[0].set_title(title)
+        fig.suptitle(title)
     if path:
         save_figure(fig, path)
     return fig

@@ -21,6 +21,7 @@ from . import components as c
 from ..files import write_atomic, write_json
 from .gear_pair import MeshParameters
 from .plant import resolve
+from ..signals.extremes import vertex_extremes
 
 
 @dataclass
@@ -118,6 +119,17 @@ class Result:
         start = min(self.window[0], self.settings.get("analysis_start_s", self.window[0]))
         return (self.time >= start - 1e-12) & (self.time <= self.window[1] + 1e-12)
 
+    def _smooth(self, p, k, force) -> np.ndarray:
+        """Samples where a mesh's force is smooth: in contact and clear of the stiffness ramps."""
+        smooth = force > 0.0
+        if p.constant_stiffness or force.size < 2:
+            return smooth
+        position = p.driver_teeth * self.angles[p.driver_shaft][k] / (2.0 * math.pi)
+        margin = 0.5 * p.transition + 1.5 * float(np.max(np.abs(np.diff(position))))
+        s = np.mod(position, 1.0)
+        clear = (np.abs(s - (p.contact_ratio - 1.0)) > margin) & (s > margin) & (1.0 - s > margin)
+        return smooth & clear
+
     def switch_forces(self, mesh: str | None = None) -> np.ndarray:
         """Contact force on both sides of the stiffness jumps inside the window [N]
         (see :meth:`~pbmva_exudyn.drivetrain.gear_pair.MeshParameters.switch_forces`)."""
@@ -152,7 +164,7 @@ class Result:
         k = self.in_window()
         f, tq = self.contact_force[name][k], self.transmitted_torque[name][k]
         p = next(m for m in self.meshes if m.name == name)
-        extremes = np.concatenate([f, self.switch_forces(name)])
+        extremes = np.concatenate([f, self.switch_forces(name), vertex_extremes(f, self._smooth(p, k, f))])
         p2p = float(np.ptp(extremes))
         out = {
             "contact_force_mean_N": float(f.mean()), "contact_force_p2p_N": p2p,

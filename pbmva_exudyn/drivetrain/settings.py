@@ -117,9 +117,10 @@ class SolverSettings:
     steps_per_mode_period : int
         Steps per period of the highest natural frequency (the mesh mode) [-]. Each
         stiffness jump kicks the mesh mode. With the jumps simulated as ramps
-        ``ramp_steps`` wide, 140 steps a mode period keep the contact-force p2p of the
-        wind-turbine pair and of every Table 3 design within 0.3 % of a tenth of the step
-        (0.1 % at 280).
+        ``ramp_steps`` wide and the forces at the jumps read from the states before each
+        ramp, 100 steps a mode period keep the contact-force p2p of the wind-turbine pair
+        and of every Table 3 design within 0.14 % of a tenth of the step (0.26 % at 80,
+        0.08 % at 140).
     spectral_radius : float
         Generalized-alpha numerical damping at infinite frequency [-].
     method : str
@@ -146,7 +147,7 @@ class SolverSettings:
         jump's impulse to the second order. Measured on the wind-turbine pair (original and
         three Table 3 designs, contact-force p2p against a tenth of the step): with ramps of
         1e-5 cycles the error scatters from -0.2 to +1.5 % at 280 steps a mesh-mode period
-        and 0.4-0.8 % remain at 560; with ramps 2 steps wide it stays within 0.16 % at 140,
+        and 0.4-0.8 % remain at 560; with ramps 2 steps wide it stays within 0.14 % at 100,
         falling smoothly with the step. The ramp changes the p2p's limit at a vanishing step
         by less than 0.05 %. The forces at the jumps are read with the exact jump from the
         states before the ramp (``MeshParameters.switch_forces``). In a run-up the width is fixed
@@ -170,7 +171,7 @@ class SolverSettings:
     step: float | None = None
     steps_per_period: int = 20
     mesh_harmonics: int = 3
-    steps_per_mode_period: int = 140
+    steps_per_mode_period: int = 100
     spectral_radius: float = 0.9
     method: str = "generalized_alpha"
     formulation: str = "symbolic"

@@ -22,6 +22,9 @@ _RAD_PER_S_TO_RPM = 30.0 / np.pi
 _LOG_RANGE = 1e-3
 _DEFAULT_SEGMENT_DURATION = 0.1
 
+LABEL_BOX = {"facecolor": "black", "alpha": 0.5, "edgecolor": "none", "pad": 1.5}
+"""Box behind white labels on a colour map, readable on dark and light cells alike."""
+
 
 @dataclass(frozen=True)
 class OrderMap:
@@ -123,8 +126,11 @@ class FrequencyMap:
     time: np.ndarray
 
     def plot(self, ax=None, vmin=None, vmax=None, log=True, order_lines=(25, 50, 75),
-             amplitude_label="Amplitude [-]"):
+             amplitude_label="Amplitude [-]", speed_limits=None):
         """Colour map over shaft speed and frequency with dashed order lines.
+
+        The order lines are thin, half transparent and labelled where they leave the axes,
+        so that the ridges they follow stay visible.
 
         Parameters
         ----------
@@ -138,6 +144,8 @@ class FrequencyMap:
             Orders [-] drawn as ``f = order*rpm/60``.
         amplitude_label : str
             Colour bar label, with its unit in brackets.
+        speed_limits : (float, float), optional
+            Speed axis [rpm] the order lines span; default the map's speeds.
 
         Returns
         -------
@@ -146,14 +154,17 @@ class FrequencyMap:
         mesh = _colour_map(ax, self.speed_rpm, self.frequency, self.amplitude, vmin, vmax,
                            log, "Frequency [Hz]", amplitude_label)
         ax = mesh.axes
-        speeds = np.array([self.speed_rpm.min(), self.speed_rpm.max()])
+        speeds = np.array(speed_limits if speed_limits is not None else (self.speed_rpm.min(), self.speed_rpm.max()))
+        top = float(self.frequency[-1])
         for order in order_lines:
-            ax.plot(speeds, order * speeds / 60.0, "--", color="white", linewidth=0.8)
-            # labelled just inside the right edge, where the line ends
-            ax.annotate(f"order {order:g}", (speeds[1], order * speeds[1] / 60.0), xytext=(-4, 3),
-                        textcoords="offset points", ha="right", va="bottom", color="white", fontsize="small",
-                        annotation_clip=True)
-        ax.set_ylim(self.frequency[0], self.frequency[-1])
+            ax.plot(speeds, order * speeds / 60.0, "--", color="white", linewidth=0.6, alpha=0.6, dashes=(4, 4))
+            # labelled where the line leaves the axes: at the right edge, or at the top if it gets there first
+            end = min(float(speeds[1]), 60.0 * top / order)
+            # on a dark box: beyond the last segment the axes are white
+            ax.annotate(f"order {order:g}", (end, order * end / 60.0), xytext=(-4, -3), textcoords="offset points",
+                        ha="right", va="top", color="white", fontsize="small", annotation_clip=True,
+                        bbox=LABEL_BOX)
+        ax.set_ylim(self.frequency[0], top)
         return mesh
 
 
@@ -324,7 +335,8 @@ def _colour_map(ax, speed_rpm, y, amplitude, vmin, vmax, log, ylabel, amplitude_
         norm = LogNorm(vmin=vmax * _LOG_RANGE if vmin is None else vmin, vmax=vmax)
     else:
         norm = Normalize(vmin=vmin, vmax=vmax)
-    mesh = ax.pcolormesh(speed_rpm, y, values, norm=norm, shading="nearest")
+    # rasterized: as vectors the thousands of cells make an SVG of megabytes
+    mesh = ax.pcolormesh(speed_rpm, y, values, norm=norm, shading="nearest", rasterized=True)
     ax.figure.colorbar(mesh, ax=ax, label=amplitude_label)
     ax.set_xlabel("Shaft speed [rpm]")
     ax.set_ylabel(ylabel)

@@ -34,8 +34,9 @@ from ..drivetrain import scenarios
 from ..absorbers.designs import DEN_HARTOG, tmd_for_model
 from ..drivetrain.components import GearMesh, MagneticSpring
 from ..drivetrain.gear_pair import resolve_meshes
+from ..drivetrain.modal import linear_modes
 from .design_study import resonance_speed_rpm
-from ..drivetrain.plots import plot_comparison, save_figure
+from ..drivetrain.plots import ZOOM_MESH_PERIODS, plot_comparison, save_figure
 from ..files import write_json
 from ..drivetrain.settings import RPM, RunupSettings
 from ..absorbers.systems import PAPER_TMD_VARIANT, ActiveSettings, active_definition, tmd_peak_amplification
@@ -123,7 +124,8 @@ def section_validation_resonance(ctx):
         f"ratio {model.drivetrain.of_type(GearMesh)[0].damping_ratio:g} of the gear pair is "
         f"{mesh.effective_damping_ratio:.3f} of the drivetrain's mesh mode: the resonance is sharp.")
     setup.figure(ctx, "fig8c_validation_resonance.png",
-            f"Fig. 8c: contact force and transmitted torque, original vs PBMVA, {speed:.0f} rpm")
+                 f"Fig. 8c: contact force and transmitted torque, original vs PBMVA, {speed:.0f} rpm: the evaluation "
+                 f"window and a zoom on its first {ZOOM_MESH_PERIODS} mesh periods")
 
 
 def section_runup_comparison(ctx):
@@ -135,7 +137,10 @@ def section_runup_comparison(ctx):
     analyses = cmp.compare_systems(model, systems, sweep=False, runup=runup, controlled=True,
                                    workers=setup.workers(ctx), progress=ctx.progress).runups
     ctx.results["comparison_runups"] = analyses
-    drawn = cplots.plot_waterfalls(analyses, ctx.out, "fig9_waterfall_", setup.FIGURE_TITLES)
+    # the run-up analyses do not carry the modes: the linear model of each system gives them (above 1 Hz: not
+    # the rigid-body mode)
+    modes = {name: [float(f) for f in linear_modes(systems[name]).natural_frequencies if f > 1.0] for name in analyses}
+    drawn = cplots.plot_waterfalls(analyses, ctx.out, "fig9_waterfall_", setup.FIGURE_TITLES, modes)
     cplots.plot_slices(analyses, ctx.path("fig9_order_slices"))
     vmin, vmax = cplots.colour_range(analyses)
     write_json(ctx.path("runups.json"), {"colour_range_N": [vmin, vmax],
@@ -170,9 +175,13 @@ def section_runup_comparison(ctx):
             f"{', '.join(late)}: the start from rest failed (the drive shaft starts at angle 0 on a jump of the mesh "
             "stiffness and the drive's cancelling torque leaves it sitting there; the Newton iteration does not "
             f"converge), so this run-up starts from {runup_mod.START_SPEED_FRACTION:.0%} of the end speed.")
+    first_order = first.orders[0]
     for name in analyses:
+        crossings = ", ".join(f"{f:.0f} Hz (order {first_order:g} at {60 * f / first_order:.0f} rpm)"
+                              for f in modes[name])
         setup.figure(ctx, f"fig9_waterfall_{name}.png", f"{setup.FIGURE_TITLES[name]} (colour range "
-                f"{drawn[name]['vmin_N'] / 1e3:.3g}-{drawn[name]['vmax_N'] / 1e3:.3g} kN)")
+                     f"{drawn[name]['vmin_N'] / 1e3:.3g}-{drawn[name]['vmax_N'] / 1e3:.3g} kN, logarithmic; "
+                     f"dotted: linear modes {crossings})")
     setup.figure(ctx, "fig9_order_slices.png",
                  f"Orders {', '.join(orders)} of the contact force against speed, all systems")
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import logging
 import os
 from pathlib import Path
 
@@ -44,6 +45,8 @@ PAPER_TABLE3 = {(25,): 60.76, (50,): 5.12, (75,): 9.54, (25, 50): 64.09, (50, 75
 The paper's amplitude and phase rows are scrambled in the text, so only these are kept."""
 
 LOG_NAME = "evaluations.jsonl"
+
+logger = logging.getLogger(__name__)
 
 
 def resonance_speed_rpm(drivetrain, drive_shaft: str) -> float:
@@ -231,5 +234,8 @@ def run_design_study(model, orders=None, combinations="all", backend: str = "sci
         "best_orders": list(best.orders), "validation": validation,
         "paper_table3_percent": {"+".join(map(str, k)): v for k, v in PAPER_TABLE3.items()},
     })
+    for name in ("table.md", "table.csv", "table.json", "best_absorber.json", "study.json",
+                 *(f"validation_{point}.png" for point in validation), LOG_NAME):
+        logger.info("wrote %s", out / name)
     return rows
 

@@ -30,8 +30,9 @@ def section_sweep_comparison(ctx):
                                 progress=ctx.progress).sweep
     ctx.results["comparison_sweep"] = sweep
     write_json(ctx.path("sweep.json"), {"model": model.name, **sweep.to_json()})
-    cplots.plot_p2p(sweep, ctx.path("fig_p2p_vs_speed"))
-    cplots.plot_speed_torque_map(sweep, ctx.path("fig_speed_torque_map"))
+    shaft = model.operating_point.drive_shaft
+    cplots.plot_p2p(sweep, ctx.path("fig_p2p_vs_speed"), shaft=shaft)
+    cplots.plot_speed_torque_map(sweep, ctx.path("fig_speed_torque_map"), shaft=shaft)
     names = list(systems)
     torque = sweep.torque_Nm[sweep.nominal_torque_index]
     original = sweep.metric("original", "contact_force_p2p_N")
@@ -64,7 +65,8 @@ def section_sweep_comparison(ctx):
         ctx.report.paragraph(f"{retried} points were run again with twice the steps per period after a Newton "
                              f"failure; {failed} failed twice and are left out (None in sweep.json).")
     setup.figure(ctx, "fig_p2p_vs_speed.png", f"Contact-force p2p and order {first} against speed, {torque:.0f} Nm")
-    setup.figure(ctx, "fig_speed_torque_map.png", "Speed-torque map: p2p of the original, p2p change of each absorber")
+    setup.figure(ctx, "fig_speed_torque_map.png", "Speed-torque map: contact-force p2p of the original [kN] and "
+                 "each absorber's change against it [%], all changes on one colour scale symmetric about 0")
 
 
 def _pbmva_statements(ctx, sweep):

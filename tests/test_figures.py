@@ -1,0 +1,193 @@
+"""What a reader of the study's figures and report relies on: one symmetric colour scale for the
+absorbers' changes, no "-0" in a map, systems told apart where their lines coincide, waterfalls
+that stay small as SVG and mark the mesh mode, validation plots with a zoom, legends, and a
+report with a table of contents and no column of zeros."""
+
+import re
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.collections import QuadMesh  # noqa: E402
+
+from pbmva_exudyn.analysis import figures as cplots  # noqa: E402
+from pbmva_exudyn.analysis.runup import analyse_runup, run_runup  # noqa: E402
+from pbmva_exudyn.analysis.sweeps import Sweep  # noqa: E402
+from pbmva_exudyn.drivetrain import plots, scenarios  # noqa: E402
+from pbmva_exudyn.drivetrain.model_file import load_model  # noqa: E402
+from pbmva_exudyn.drivetrain.modal import linear_modes  # noqa: E402
+from pbmva_exudyn.study.report import Report, anchor  # noqa: E402
+
+SYSTEMS = ("original", "pbmva", "pbmva_active", "tmd", "tmd_paper")
+SPEEDS = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
+TORQUES = (0.5, 1.0)
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The figures the plot functions save, kept for inspection after they are written."""
+    figures = []
+    save = plots.save_figure
+
+    def keep(fig, path, formats=(".png",)):
+        figures.append(fig)
+        return save(fig, path, formats)
+
+    monkeypatch.setattr(cplots, "save_figure", keep)
+    return figures
+
+
+@pytest.fixture(scope="module")
+def sweep():
+    """A synthetic sweep: pbmva_active equals pbmva above 600 rpm, tmd_paper a hair under the original
+    (-0.3 %, which rounds to "-0") at 1000 rpm."""
+    rng = np.random.default_rng(1)
+    speeds = np.asarray(SPEEDS)
+    original = 30e3 + 20e3 * np.exp(-((speeds - 0.8) / 0.1) ** 2)
+    p2p = {"original": original, "pbmva": 0.5 * original, "tmd": original * (1 + rng.uniform(-0.6, 0.5, speeds.size))}
+    p2p["pbmva_active"] = np.where(speeds > 0.6, p2p["pbmva"], 0.4 * original)
+    p2p["tmd_paper"] = np.where(speeds == 1.0, 0.997 * original, p2p["tmd"] * 1.1)
+
+    def point(name, i, j):
+        value = TORQUES[i] * p2p[name][j]
+        return {"contact_force_p2p_N": value, "order_amplitudes_N": {"25": 0.4 * value, "50": 0.1 * value}}
+
+    points = {name: [[point(name, i, j) for j in range(len(SPEEDS))] for i in range(len(TORQUES))]
+              for name in SYSTEMS}
+    return Sweep(SPEEDS, TORQUES, 1000 * np.pi / 30, 15000.0, points)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return load_model("wind_turbine")
+
+
+@pytest.fixture(scope="module")
+def runup(model):
+    """The study's PI-controlled run-up of the original system (full length: the largest waterfall)."""
+    return run_runup(model.drivetrain, model.operating_point, model.runup, model.controller)
+
+
+def _texts(fig):
+    """Every string drawn in a figure: cell numbers, titles, labels, tick labels."""
+    for ax in fig.axes:
+        yield from (t.get_text() for t in ax.texts)
+        yield from (t.get_text() for t in ax.get_xticklabels() + ax.get_yticklabels())
+        yield ax.get_title()
+
+
+def test_speed_torque_map_shares_one_symmetric_scale_and_prints_no_minus_zero(sweep, drawn, tmp_path):
+    cplots.plot_speed_torque_map(sweep, tmp_path / "map.png", shaft="fast")
+    (fig,) = drawn
+    meshes = {ax.get_title(): next(c for c in ax.collections if isinstance(c, QuadMesh)) for ax in fig.axes
+              if ax.get_title()}
+    changes = [mesh for title, mesh in meshes.items() if "change" in title]
+    assert len(changes) == len(SYSTEMS) - 1
+    base = sweep.map("original", "contact_force_p2p_N")
+    largest = max(np.abs(100 * (sweep.map(n, "contact_force_p2p_N") / base - 1)).max() for n in SYSTEMS[1:])
+    for mesh in changes:
+        assert mesh.norm is changes[0].norm
+        assert (mesh.norm.vmin, mesh.norm.vmax) == pytest.approx((-largest, largest))
+        assert mesh.cmap.name == "RdBu_r"
+    texts = list(_texts(fig))
+    assert not [t for t in texts if re.fullmatch(r"[-\u2212]0(\.0*)?", t)]
+    # the -0.3 % cell is there and prints as 0
+    tmd_paper = next(ax for ax in fig.axes if ax.get_title().startswith("tmd_paper"))
+    assert "0" in [t.get_text() for t in tmd_paper.texts]
+    assert cplots.cell_text(-0.4) == "0" and cplots.cell_text(float("nan")) == ""
+    # at most two panels a row: the numbers stay readable where the HTML shrinks the figure
+    assert len({round(ax.get_position().x0, 2) for ax in fig.axes if ax.get_title()}) == 2
+
+
+def test_p2p_figure_tells_coinciding_systems_apart(sweep, drawn, tmp_path):
+    cplots.plot_p2p(sweep, tmp_path / "p2p.png", shaft="fast")
+    (fig,) = drawn
+    left, right = fig.axes
+    for ax in (left, right):
+        lines = {line.get_label(): line for line in ax.get_lines()}
+        assert list(lines) == list(SYSTEMS)
+        assert len({line.get_marker() for line in lines.values()}) == len(SYSTEMS)
+        for pair in (("pbmva", "pbmva_active"), ("tmd", "tmd_paper")):
+            a, b = (lines[n] for n in pair)
+            assert a.get_markersize() > b.get_markersize() and a.get_linestyle() != b.get_linestyle()
+        assert ax.get_xlabel() == "Fast-shaft speed [rpm]"
+    assert "order-25 amplitude" in right.get_ylabel().lower() and right.get_title() == "Order-25 amplitude"
+    # one legend, outside the axes
+    assert len(fig.legends) == 1 and left.get_legend() is None and right.get_legend() is None
+
+
+def test_waterfall_svg_is_small_rasterized_and_marks_the_mesh_mode(model, runup, drawn, tmp_path):
+    analysis = analyse_runup(runup, "original")
+    mode = float(linear_modes(model.drivetrain).natural_frequencies[-1])
+    result = cplots.plot_waterfall(analysis, tmp_path / "waterfall", mode_frequencies_Hz=[mode])
+    svg = next(p for p in result["paths"] if p.suffix == ".svg")
+    assert svg.stat().st_size < 1_000_000
+    assert "<image" in svg.read_text()
+    ax = drawn[0].axes[0]
+    (mesh,) = [c for c in ax.collections if isinstance(c, QuadMesh)]
+    assert mesh.get_rasterized()
+    assert ax.get_xlim() == (0.0, analysis.settings["end_speed_rpm"])
+    assert ax.get_xlabel() == "Fast-shaft speed [rpm]"
+    assert "peak per 10 Hz bin" in mesh.colorbar.ax.get_ylabel()
+    # the mode line and the speed where order 25 meets it
+    crossing = 60 * mode / analysis.orders[0]
+    assert any(np.allclose(line.get_ydata(), mode) for line in ax.get_lines())
+    assert any(np.allclose(line.get_xdata(), crossing) for line in ax.get_lines())
+    assert any(f"{crossing:.0f} rpm" in t.get_text() for t in ax.texts)
+    # the order lines span the whole speed axis, thin and half transparent
+    orders = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
+    assert len(orders) == len(analysis.orders)
+    for order, line in zip(analysis.orders, orders):
+        assert tuple(line.get_xdata()) == (0.0, analysis.settings["end_speed_rpm"])
+        assert line.get_linewidth() < 1.0 and line.get_alpha() < 1.0
+        assert any(t.get_text() == f"order {order:g}" for t in ax.texts)
+
+
+def test_runup_time_series_has_a_legend_of_force_and_speed(runup):
+    fig = plots.plot_time_series(runup)
+    legend = fig.axes[0].get_legend()
+    assert [t.get_text() for t in legend.get_texts()] == ["contact force of mesh stage", "speed of the fast shaft"]
+
+
+def test_validation_figure_zooms_on_mesh_periods_and_states_the_window(model):
+    op = model.operating_point
+    results = {"original": scenarios.nominal(model.drivetrain, op, model.controller)}
+    fig = plots.plot_comparison(results, title="Nominal point")
+    whole, zoom = fig.axes[:2]
+    assert len(fig.axes) == 4 and "Zoom" in zoom.get_title()
+    period_ms = 1e3 * 60 / (25 * op.speed_rpm)
+    assert zoom.get_xlim()[1] == pytest.approx(plots.ZOOM_MESH_PERIODS * period_ms, rel=0.1)
+    t0, t1 = results["original"].window
+    assert whole.get_xlim()[1] >= t1 - t0 > 2 * zoom.get_xlim()[1] * 1e-3
+    # the legend sits outside the axes and names the window
+    assert all(ax.get_legend() is None for ax in fig.axes)
+    (legend,) = fig.legends
+    assert legend.get_title().get_text().startswith(f"evaluation window {t0:.3f}-{t1:.3f} s")
+
+
+def test_report_has_contents_linking_every_heading_and_no_column_of_zeros():
+    report = Report("Study")
+    for heading in ("Stiffness (Fig. 3)", "Run-ups [rpm]", "Run-ups [rpm]", "Run"):
+        report.heading(heading)
+        report.paragraph("text")
+    report.table(["system", "start [rpm]", "peak [kN]", "failed", "max|X1| [-]"],
+                 [["original", "0.0", "24.16", "0", "3.5"], ["tmd", "-0.0", "0", "0", "9.5"]])
+    md = report.markdown()
+    headings = re.findall(r"^## (.+)$", md, re.M)
+    links = re.findall(r"^- \[(.+)\]\[(.+)\]$", md, re.M)
+    assert all(f"\n[{slug}]: #{slug}\n" in md for _, slug in links)
+    taken = set()
+    assert [(text.replace("\\", ""), slug) for text, slug in links] == [(h, anchor(h, taken)) for h in headings]
+    assert len({slug for _, slug in links}) == len(headings) == 4
+    # cells split at the pipes that are not escaped
+    rows = [[cell.strip() for cell in re.split(r"(?<!\\)\|", line)[1:-1]] for line in md.splitlines()
+            if line.startswith("| ")]
+    assert rows[0] == ["system", "peak [kN]", "max\\|X1\\| [-]"] and all(len(row) == 3 for row in rows)
+    assert not [column for column in zip(*rows[1:]) if all(re.fullmatch(r"[-+]?0(\.0*)?", c) for c in column)]
+    assert "Left out, 0 in every row: start [rpm], failed." in md
+    page = report.html()
+    for _, slug in links:
+        assert f'<a href="#{slug}">' in page and f'<h2 id="{slug}">' in page
