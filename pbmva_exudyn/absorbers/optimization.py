@@ -37,6 +37,7 @@ from . import backends
 from .designs import PbmvaDesign
 from ..drivetrain.builder import SolverError
 from .evaluation_log import DesignProblem, EvaluationLog, Evaluator, Stopped, design_key, record_key
+from ..drivetrain.step_check import check_step
 from .design_options import check_options, check_orders, configurations
 from .hot_start import InfluenceMap, fourier_start, influence_map, probe_designs
 from ..parallel import make_executor
@@ -106,7 +107,9 @@ class OptimizationResult:
     """All configurations of one study, with the original system and the influence map.
 
     ``simulations`` counts the runs simulated by this call, ``cache_hits`` the evaluations
-    answered from the log (a resumed run) or repeated within the run.
+    answered from the log (a resumed run) or repeated within the run. ``step_check`` is the
+    step every evaluation used and its step-doubling error estimate
+    (:func:`~pbmva_exudyn.drivetrain.step_check.check_step`, on the original system).
     """
 
     problem: DesignProblem
@@ -118,6 +121,7 @@ class OptimizationResult:
     simulations: int = 0
     cache_hits: int = 0
     wall_time_s: float = 0.0
+    step_check: dict = field(default_factory=dict)
 
     @property
     def best(self) -> ConfigurationResult:
@@ -253,6 +257,9 @@ def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", 
     confs = configurations(orders, combinations)
     problem = DesignProblem.from_model(model, orders, speed_rpm=speed_rpm, torque_Nm=torque_Nm,
                                        include_rotor_inertia=include_rotor_inertia)
+    # the step is checked once, on the original system, and fixed for every design
+    step = check_step(problem.plant, problem.operating_point, problem.controller, problem.solver)
+    problem = dataclasses.replace(problem, solver=step.solver(problem.solver))
     options = backends.BackendOptions(seed=int(seed), tolerance=float(tolerance))
     executor, own_pool = make_executor(workers)
     # original, 2 probes per order, and per configuration its two analytic starts and its budget
@@ -269,6 +276,7 @@ def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", 
             if own_pool:
                 executor.shutdown(wait=True, cancel_futures=True)
     result.simulations, result.cache_hits = evaluator.simulations, evaluator.cache_hits
+    result.step_check = step.to_json()
     result.wall_time_s = time.perf_counter() - start_time
     return result
 

@@ -231,6 +231,7 @@ def run_design_study(model, orders=None, combinations="all", backend: str = "sci
         "influence_map": {"orders": list(influence.orders), "baseline_N": influence.baseline,
                           "matrix_N_per_Nm": influence.matrix, "probe_amplitudes_Nm": list(influence.probe_amplitudes)},
         "simulations": result.simulations, "cache_hits": result.cache_hits, "wall_time_s": result.wall_time_s,
+        "step_check": result.step_check,
         "best_orders": list(best.orders), "validation": validation,
         "paper_table3_percent": {"+".join(map(str, k)): v for k, v in PAPER_TABLE3.items()},
     })
