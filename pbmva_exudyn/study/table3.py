@@ -122,8 +122,8 @@ def section_table3(ctx):
     mesh = resolve_meshes(model.drivetrain)[0].stiffness_summary()
     order_75 = by_orders[(75,)]["reduction_percent"]
     ctx.report.paragraph(
-        f"Reductions are 100 (1 - p2p / p2p_original) of the contact-force peak-to-peak over the last two "
-        f"fast-shaft revolutions (original {rows[0]['original_cost'] / 1e3:.2f} kN). The mesh damping ratio 0.707 "
+        f"Reductions are 100 (1 - p2p / p2p_original) of the contact-force peak-to-peak over the last "
+        f"fast-shaft revolution (original {rows[0]['original_cost'] / 1e3:.2f} kN). The mesh damping ratio 0.707 "
         "is read as the gear pair's (damping_basis = \"gear_pair\"): Table 2 lists it beside the gear inertias J1, "
         "J2 and sec. 2.1 defines the one-degree-of-freedom gear pair on them, so m_eq takes the two gear blanks "
         + f"({mesh['damping_mass_kg']:.3g} kg, c = {mesh['damping_Ns_per_m'] / 1e3:.1f} kNs/m, an effective damping "
