@@ -31,7 +31,7 @@ from pbmva_exudyn.absorbers.designs import PbmvaDesign
 from pbmva_exudyn.drivetrain.model_file import load_model
 from pbmva_exudyn.analysis.runup import runup_analysis
 from pbmva_exudyn.drivetrain.settings import RunupSettings
-from pbmva_exudyn.study.comparison_sections import FULL
+from pbmva_exudyn.study.comparison_setup import FULL
 from pbmva_exudyn.absorbers.systems import named_systems
 
 ORDERS, AMPLITUDES, PHASES = (25, 50, 75), (688.64, 684.08, 0.0), (-1.1345, -0.3104, -2.6706)

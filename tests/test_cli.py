@@ -6,7 +6,8 @@ import sys
 
 import pytest
 
-from pbmva_exudyn.cli import _parser, main
+from pbmva_exudyn.cli import COMMANDS, main
+from pbmva_exudyn.cli_parser import build_parser
 
 SUBCOMMANDS = ("stiffness", "simulate", "tmd", "optimize", "runup", "sweep", "reproduce", "models")
 
@@ -35,7 +36,7 @@ def test_stiffness_of_the_wind_turbine_pair(tmp_path):
 
 
 def test_every_subcommand_explains_its_options():
-    parser = _parser()
+    parser = build_parser(COMMANDS)
     top = parser.format_help()
     for name in SUBCOMMANDS:
         assert name in top

@@ -11,7 +11,8 @@ import pytest
 
 from pbmva_exudyn.absorbers.evaluation_log import Evaluator
 from pbmva_exudyn.absorbers.optimization import _progress_bar
-from pbmva_exudyn.cli import _parser, _progress, main
+from pbmva_exudyn.cli import COMMANDS, _progress, main
+from pbmva_exudyn.cli_parser import build_parser
 from pbmva_exudyn.drivetrain.settings import SolverSettings
 from pbmva_exudyn.study import paper
 
@@ -161,7 +162,7 @@ def test_help_explains_the_step_rule_the_fractions_and_the_verbosity(capsys):
             in text)
     assert f"or {s.steps_per_mode_period} per period of the highest natural frequency" in text
     assert f"ramps {s.ramp_steps:g} steps wide" in text
-    parser = _parser()
+    parser = build_parser(COMMANDS)
     sweep = " ".join(parser._subparsers._group_actions[0].choices["sweep"].format_help().split())
     assert "--speeds FRACTIONS speed fractions of the model's nominal speed, e.g. 0.5,0.75,1.0" in sweep
     assert "--torques FRACTIONS load torque fractions of the model's nominal torque" in sweep
@@ -177,7 +178,7 @@ def test_help_explains_the_step_rule_the_fractions_and_the_verbosity(capsys):
     (["--verbose", "reproduce"], logging.DEBUG, True),
 ])
 def test_quiet_turns_the_progress_bars_off(argv, level, bars):
-    args = _parser().parse_args(argv)
+    args = build_parser(COMMANDS).parse_args(argv)
     assert args.log_level == level
     assert _progress(args) is bars
 

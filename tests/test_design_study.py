@@ -5,6 +5,8 @@ import json
 
 import pytest
 
+from pbmva_exudyn.drivetrain.settings import SolverSettings
+
 from pbmva_exudyn.absorbers.designs import load_absorber, read_absorber
 from pbmva_exudyn.study.design_study import PAPER_TABLE3, resonance_speed_rpm, run_design_study
 from pbmva_exudyn.absorbers.magnetic_spring import rotor_inertia
@@ -53,8 +55,10 @@ def test_best_absorber_file_reproduces_its_reduction(model, study):
     best = max(rows, key=lambda r: r["reduction_percent"])
     design = read_absorber(out / "best_absorber.json", model)
     assert list(design.orders) == best["orders"]
+    # every design of the study ran at the step checked on the original system (study.json)
+    step = json.loads((out / "study.json").read_text())["step_check"]["step_s"]
     r = nominal(model.drivetrain.replace(add=load_absorber(out / "best_absorber.json", model)),
-                model.operating_point, model.controller)
+                model.operating_point, model.controller, SolverSettings(step=step))
     assert r.metrics()["contact_force_p2p_N"] == pytest.approx(best["cost_N"], rel=1e-9)
 
 

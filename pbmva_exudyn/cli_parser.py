@@ -1,0 +1,181 @@
+"""The ``pbmva`` command line's options: one parser with a subparser per command, the tool's
+one-line argparse errors, and help texts built from the live defaults.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+
+from .version import __version__
+
+EXIT_INPUT = 2
+"""Exit status of a bad input."""
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with the tool's one-line errors: ``pbmva: error: ...``, exit status 2, no usage block."""
+
+    def error(self, message):
+        self.exit(EXIT_INPUT, f"pbmva: error: {message} (see `{self.prog} --help`)\n")
+
+
+def positive(kind):
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not value > 0:
+            raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+        return value
+    return parse
+
+
+def step_help():
+    """--step's help: the default rule of ``choose_step``, with the numbers it uses."""
+    from .drivetrain.scenarios import MODE_CUTOFF
+    from .drivetrain.settings import SolverSettings
+
+    s = SolverSettings()
+    return (f"fixed time step [s]. Default: {s.steps_per_period} steps per period of mesh harmonic "
+            f"{s.mesh_harmonics} at the top speed (nominal, or the run-up's end) or {s.steps_per_mode_period} per "
+            f"period of the highest natural frequency up to {MODE_CUTOFF:g} times that harmonic, whichever step is "
+            "smaller (a run-up shortens it to end its ramp on a step); a given step must leave 20 steps per period "
+            f"of that mode. The stiffness jumps are simulated as ramps {s.ramp_steps:g} steps wide")
+
+
+def verbosity_args(parser, default):
+    """--quiet / --verbose, on the top parser (``default`` INFO) and on every command (``default``
+    SUPPRESS, so that a command's parser leaves the top parser's value alone)."""
+    g = parser.add_mutually_exclusive_group()
+    g.add_argument("-q", "--quiet", dest="log_level", action="store_const", const=logging.WARNING, default=default,
+                   help="only the command's output, warnings and errors: no progress bars, no info lines")
+    g.add_argument("-v", "--verbose", dest="log_level", action="store_const", const=logging.DEBUG, default=default,
+                   help="debug messages too, and the traceback of an error")
+
+
+def build_parser(commands: dict) -> Parser:
+    """The ``pbmva`` argument parser; ``commands`` maps each command name to its function."""
+    from .drivetrain.settings import SolverSettings
+
+    solver_defaults = SolverSettings()
+    p = Parser(prog="pbmva", description="Gearbox torsional dynamics with time-varying mesh stiffness on EXUDYN, "
+                "and phase bound magnetic vibration absorber (PBMVA) design.",
+                epilog="Results go to stdout; the files written, progress, warnings and errors to stderr as "
+                "'pbmva: ...'. -q/--quiet and -v/--verbose go before or after COMMAND.")
+    p.add_argument("--version", action="version", version=f"pbmva-exudyn {__version__}")
+    verbosity_args(p, logging.INFO)
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def command(name, help_text):
+        func = commands[name]
+        q = sub.add_parser(name, help=help_text, description=func.__doc__)
+        q.set_defaults(func=func)
+        verbosity_args(q, argparse.SUPPRESS)
+        return q
+
+    def model_arg(q):
+        q.add_argument("model", metavar="MODEL", help="model file (TOML), or the name of a shipped model "
+                       "(see `pbmva models`)")
+
+    def operating_args(q):
+        q.add_argument("--speed", type=positive(float), metavar="RPM", help="drive shaft speed [rpm]; "
+                       "for a run-up its end speed (default: the model's)")
+        q.add_argument("--torque", type=float, metavar="NM", help="load torque [Nm] (default: the model's)")
+
+    def absorber_args(q):
+        g = q.add_mutually_exclusive_group()
+        g.add_argument("--absorber", metavar="FILE", help="absorber JSON (PBMVA or TMD, as `pbmva optimize` writes)")
+        g.add_argument("--tmd", nargs="?", const="den_hartog", metavar="VARIANT",
+                       help="add the model's TMD: den_hartog (default, consistent tuning) or a named variant "
+                       "of the model file such as 'paper'")
+        g.add_argument("--none", action="store_true", help="the original system (default)")
+
+    q = command("stiffness", "mesh stiffness table, JSON and plot (paper Fig. 3)")
+    model_arg(q)
+    q.add_argument("--json", metavar="FILE", help="write the numbers as JSON")
+    q.add_argument("--plot", metavar="FILE", help="plot K_m and K_ave (PNG or SVG)")
+    q.add_argument("--cycles", type=positive(float), default=3.0, help="mesh cycles shown in the plot (default 3)")
+
+    q = command("simulate", "one run-up or nominal-point simulation")
+    model_arg(q)
+    q.add_argument("--scenario", choices=("runup", "nominal"), default="nominal",
+                   help="runup: speed source ramp under load (Fig. 5); nominal: PI-controlled motor at the "
+                   "operating point, evaluated over whole revolutions after settling (Fig. 7). Default nominal")
+    operating_args(q)
+    q.add_argument("--end-time", type=positive(float), metavar="S",
+                   help="simulated time [s]; nominal: must cover settling + window; runup: the ramp time")
+    q.add_argument("--step", type=positive(float), metavar="S", help=step_help())
+    q.add_argument("--revolutions", type=int, default=1, help="nominal: whole revolutions in the window (default 1)")
+    q.add_argument("--max-steps", type=positive(float), metavar="N",
+                   help=f"refuse a run of more steps (default {solver_defaults.max_steps:.3g})")
+    q.add_argument("--max-memory", type=positive(float), metavar="GB",
+                   help=f"refuse a run whose stored results need more [GB] (default "
+                   f"{solver_defaults.max_memory / 1e9:g})")
+    q.add_argument("--formulation", choices=("symbolic", "python", "linear"), default="symbolic",
+                   help="symbolic: compiled user functions (default); python: plain Python user functions "
+                   "(cross-check, slower); linear: constant stiffness, no contact loss")
+    absorber_args(q)
+    q.add_argument("--json", metavar="FILE", help="write the summary metrics as JSON")
+    q.add_argument("--npz", metavar="FILE", help="write all time histories as NPZ")
+    q.add_argument("--plot", metavar="FILE", help="plot the contact force over time")
+
+    q = command("draw", "the drivetrain graph of a model: shafts, gears, meshes, springs, absorbers, "
+                "drive and load (PNG or SVG)")
+    model_arg(q)
+    absorber_args(q)
+    q.add_argument("--plot", metavar="FILE", required=True, help="the figure (.png, .svg, or no suffix for both)")
+
+    q = command("tmd", "Den Hartog TMD tuning beside the paper's values")
+    model_arg(q)
+    q.add_argument("--speed", type=positive(float), metavar="RPM", help="tuning speed [rpm] (default nominal)")
+    q.add_argument("--json", metavar="FILE", help="write the tuning as JSON")
+
+    q = command("optimize", "PBMVA design over order combinations (paper Table 3)")
+    model_arg(q)
+    operating_args(q)
+    q.add_argument("--orders", metavar="LIST", help="candidate orders, e.g. 25,50,75 (default: the model's)")
+    q.add_argument("--combinations", default="all", metavar="all|singles|LIST",
+                   help="all non-empty subsets (default), singles, or a list like '25;25+50'")
+    q.add_argument("--backend", default="scipy", help="scipy (Nelder-Mead with restarts), scipy-de "
+                   "(differential evolution) or nomad (NOMAD 4 through PyNomadBBO)")
+    q.add_argument("--cost", default="contact_force_p2p", help="contact_force_p2p (default), "
+                   "transmitted_torque_p2p or contact_force_rms")
+    q.add_argument("--budget", type=int, default=None, help="evaluations per configuration")
+    q.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    q.add_argument("--workers", type=int, default=None, help="parallel worker processes (default: CPU count)")
+    q.add_argument("--out", default="optimize-out", metavar="DIR", help="output folder (default optimize-out)")
+    q.add_argument("--resume", action="store_true", help="continue from the evaluation log in --out")
+    q.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    q = command("runup", "run-up of one system with waterfall and order slices")
+    model_arg(q)
+    absorber_args(q)
+    q.add_argument("--to", type=positive(float), metavar="RPM", help="end speed [rpm] (default: the model's)")
+    q.add_argument("--ramp-time", type=positive(float), metavar="S", help="ramp time [s] (default: the model's)")
+    q.add_argument("--controlled", action="store_true", help="PI-controlled motor following the ramp instead "
+                   "of an ideal speed source")
+    q.add_argument("--waterfall", metavar="FILE", help="write the frequency-speed waterfall (PNG or SVG)")
+    q.add_argument("--json", metavar="FILE", help="write order slices and metrics as JSON")
+
+    q = command("sweep", "steady-state sweep over speed and torque of one system")
+    model_arg(q)
+    absorber_args(q)
+    q.add_argument("--speeds", default="0.5,0.6,0.7,0.8,0.9,1.0", metavar="FRACTIONS",
+                   help="speed fractions of the model's nominal speed, e.g. 0.5,0.75,1.0 (default %(default)s)")
+    q.add_argument("--torques", default="1.0", metavar="FRACTIONS",
+                   help="load torque fractions of the model's nominal torque, e.g. 0.5,1.0 (default %(default)s)")
+    q.add_argument("--workers", type=int, default=None, help="parallel worker processes")
+    q.add_argument("--json", metavar="FILE", help="write the sweep as JSON")
+    q.add_argument("--plot", metavar="FILE", help="plot contact-force p2p against speed")
+    q.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    q = command("reproduce", "the paper study on the shipped models, with report.md/html")
+    q.add_argument("--out", default="pbmva-results", metavar="DIR", help="output folder (default pbmva-results)")
+    q.add_argument("--quick", action="store_true", help="reduced study: short budgets, coarse grids")
+    q.add_argument("--workers", type=int, default=None, help="parallel worker processes")
+    q.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+    command("models", "list the shipped model files")
+    return p
