@@ -1,4 +1,4 @@
-"""First amplitudes and phases of the springs (paper sec. 3 "hot start", DESIGN-NOTES sec. 4).
+"""First amplitudes and phases of the springs (paper sec. 3, "hot start").
 
 Both starts use the Fourier coefficients of the original system's contact force in the
 angle of the absorber shaft at the candidate orders, written per order as

@@ -2,7 +2,7 @@
 
 The primary system is one torsional DOF (inertia ``J1``, stiffness ``k1`` to ground); the
 TMD is an inertia ``J2`` joined to it by a spring ``K`` and a damper ``c``. Den Hartog's
-equal-peak tuning (DESIGN-NOTES sec. 4) sets ``K`` and ``c`` from the mass ratio
+equal-peak tuning (J. P. Den Hartog, Mechanical Vibrations, 1956) sets ``K`` and ``c`` from the mass ratio
 ``mu = J2 / J1`` and the primary frequency ``f0``.
 """
 
@@ -116,7 +116,8 @@ def den_hartog(primary_inertia, target_frequency, *, inertia=None, mass_ratio=No
 
     Examples
     --------
-    Wind-turbine case, order 25 at 1000 rpm (DESIGN-NOTES sec. 4):
+    Wind-turbine case, order 25 at 1000 rpm; the paper's J_TMD = 0.9378 kg m^2 gives its
+    K_TMD = 4.638e6 Nm/rad within 0.2 %:
 
     >>> j1 = reflected_inertia({"fast": 1.0242, "slow": 97.84}, {"fast": 1.0, "slow": 25 / 120})
     >>> t = den_hartog(j1, 25 * 1000 / 60, inertia=0.9378)

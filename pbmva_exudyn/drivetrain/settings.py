@@ -130,7 +130,7 @@ class SolverSettings:
         explicit midpoint rule is 1.6x faster at the wind turbine's step and as accurate on
         the p2p there, but its sample mean drifts with the step: 0.62 % off the torque
         balance at 4.9e-5 s on a soft pair, the step the rule gives for a 73 Hz mesh mode
-        (DESIGN-NOTES warns about explicit solvers for the same reason). exudyn's explicit
+        (with RK44 a wrong mean force was seen for the same reason). exudyn's explicit
         solvers also drop a speed source's prescribed-angle function (the shaft would stand
         still), so they are refused for speed sources.
     formulation : str

@@ -2,8 +2,8 @@
 
 Plain description code (no exudyn). The stiffness values keep the units the standard
 prints them in, N/(mm·µm) (stiffness per face width), and are named as the standard
-names them; only :attr:`IsoMeshStiffness.k_ave` is SI [N/m]. Conventions are those of
-DESIGN-NOTES sec. 1: ``c' = c'_th C_M C_R C_B cos(beta)``,
+names them; only :attr:`IsoMeshStiffness.k_ave` is SI [N/m]. The method is ISO 6336-1
+method B: ``c' = c'_th C_M C_R C_B cos(beta)``,
 ``c_gamma_alpha = c' (0.75 eps_alpha + 0.25)``, ``K_ave = c_gamma_alpha b``.
 """
 
