@@ -6,12 +6,13 @@ import ast
 import pathlib
 
 LAYERS = [
-    ("pbmva_exudyn.version", "pbmva_exudyn.files", "pbmva_exudyn.parallel"),  # versions, files, executors
+    ("pbmva_exudyn.version", "pbmva_exudyn.files", "pbmva_exudyn.parallel",
+     "pbmva_exudyn.file_format"),  # versions, files, executors, file headers
     ("pbmva_exudyn.gears", "pbmva_exudyn.signals"),  # gear numbers, angle-domain signal processing
     ("pbmva_exudyn.drivetrain",),  # description, resolution, builder, scenarios, results
     ("pbmva_exudyn.absorbers",),  # PBMVA and TMD design, the named systems
     ("pbmva_exudyn.analysis",),  # sweeps, run-ups, comparisons and their figures
-    ("pbmva_exudyn.study",),  # the paper study, design study, commands' studies, report
+    ("pbmva_exudyn.study", "pbmva_exudyn.testing"),  # the paper study, design study, commands' studies, report, checks
     ("pbmva_exudyn.cli", "pbmva_exudyn.cli_parser", "pbmva_exudyn.__main__"),  # the command line
 ]
 

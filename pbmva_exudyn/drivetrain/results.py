@@ -21,6 +21,7 @@ from . import components as c
 from ..files import write_atomic, write_json
 from .gear_pair import MeshParameters
 from .plant import resolve
+from .result_files import load_result, save_result
 from ..signals.extremes import vertex_extremes
 
 
@@ -270,6 +271,42 @@ class Result:
     def save_json(self, path):
         """:meth:`summary` to JSON (atomic write)."""
         write_json(path, self.summary())
+
+    def save(self, path):
+        """Save the result to reload it (atomic write; no pickle): see :mod:`~pbmva_exudyn.drivetrain.result_files`.
+
+        Parameters
+        ----------
+        path : str or Path
+            An NPZ of every time history (:meth:`arrays`, units in the header) with a JSON header:
+            scenario, window, settings, the metrics of every mesh, the drivetrain description and
+            its hash, the resolved meshes' ramp widths, versions. A path ending in ``.json``
+            writes the header alone (what :func:`~pbmva_exudyn.testing.assert_matches` compares).
+
+        Example
+        -------
+        >>> import tempfile
+        >>> from pbmva_exudyn.drivetrain.model_file import load_model
+        >>> from pbmva_exudyn.drivetrain.scenarios import nominal
+        >>> m = load_model("wind_turbine")
+        >>> r = nominal(m.drivetrain, m.operating_point, m.controller)
+        >>> path = tempfile.mkdtemp() + "/nominal.npz"
+        >>> r.save(path)
+        >>> Result.load(path).metrics() == r.metrics()
+        True
+        """
+        save_result(self, path)
+
+    @classmethod
+    def load(cls, path) -> Result:
+        """A result saved by :meth:`save` (an NPZ).
+
+        Raises
+        ------
+        ValueError
+            Naming the file, the key and the format version, for a file this version cannot read.
+        """
+        return cls(**load_result(path))
 
     def plot(self, path=None, ax=None, signal: str = "contact_force", label: str | None = None):
         """Time series of a signal of the first mesh (contact force by default, paper Fig. 5).

@@ -1,0 +1,122 @@
+"""Regression checks: assert_matches and check_files on results and saved files of every kind,
+their table, bad input, and the deliberate update of a reference."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+import pbmva_exudyn as pv
+from pbmva_exudyn.analysis.analysis_files import save_sweep
+from pbmva_exudyn.analysis.sweeps import Sweep
+from pbmva_exudyn.files import write_json
+from pbmva_exudyn.study.check import check_files, format_rows, read_metrics, summary, update_reference
+from pbmva_exudyn.study.table_files import save_table
+from pbmva_exudyn.testing import assert_matches
+
+
+@pytest.fixture(scope="module")
+def runs():
+    m = pv.load_model("wind_turbine")
+    return {"nominal": pv.nominal(m.drivetrain, m.operating_point, m.controller),
+            "slower": pv.nominal(m.drivetrain, m.operating_point.scaled(0.98, 1.0), m.controller)}
+
+
+def _sweep(p2p):
+    point = {"speed_rpm": 1000.0, "contact_force_p2p_N": p2p, "order_amplitudes_N": {"25": 4e3}, "error": None,
+             "retried": False, "step_s": 2.87e-5}
+    return Sweep((1.0,), (1.0,), 1000 * pv.RPM, 15e3, {"original": [[point]]}, 0.3, 1)
+
+
+def test_a_result_matches_itself_and_its_files(runs, tmp_path):
+    r = runs["nominal"]
+    r.save(tmp_path / "ref.npz")
+    r.save(tmp_path / "ref.json")
+    for reference in (r, tmp_path / "ref.npz", str(tmp_path / "ref.json")):
+        assert_matches(r, reference, rtol=0.0)
+    rows, ok = check_files(tmp_path / "ref.npz", tmp_path / "ref.json", rtol=0.0)
+    assert ok and {"stage/order_amplitudes_N/25", "window_s", "settings/ki_Nm_per_rad"} <= {r["metric"] for r in rows}
+    assert not {"settings/solve_time_s", "stage/order_shaft", "settings/method"} & {r["metric"] for r in rows}
+
+
+def test_drift_is_reported_as_a_table(runs, tmp_path):
+    runs["nominal"].save(tmp_path / "ref.json")
+    with pytest.raises(AssertionError) as err:
+        assert_matches(runs["slower"], tmp_path / "ref.json", rtol=0.005, metrics=["order_amplitudes_N"])
+    lines = str(err.value).splitlines()
+    assert lines[0].startswith("the Result against ")
+    assert lines[0].endswith("of 3 metrics out of tolerance (rtol 0.005)")
+    assert lines[1].split() == ["metric", "value", "reference", "difference", "drift", "[%]", "status"]
+    assert all(line.split()[-1] == "OUT" for line in lines[2:]) and len(lines) > 2
+    # the speed and what follows from it differ; the orders of another speed within 10 % pass
+    assert_matches(runs["slower"], tmp_path / "ref.json", rtol=0.1, metrics="order_amplitudes_N/25")
+
+
+def test_selection_tolerances_and_missing_metrics(tmp_path):
+    ref = [{"orders": [25, 50], "amplitudes_Nm": [1200.0, 300.0], "reduction_percent": 62.5, "wall_time_s": 9.0}]
+    new = [{"orders": [25, 50], "amplitudes_Nm": [1201.0, 290.0], "reduction_percent": 62.9, "wall_time_s": 1.0}]
+    assert read_metrics(ref)[1] == {"25+50/amplitudes_Nm/25": 1200.0, "25+50/amplitudes_Nm/50": 300.0,
+                                    "25+50/reduction_percent": 62.5}
+    assert_matches(new, ref, rtol=0.0, atol=0.5, metrics="reduction_percent")
+    with pytest.raises(AssertionError, match="1 of 1 metrics out of tolerance \\(rtol 0, atol 0.3\\)"):
+        assert_matches(new, ref, rtol=0.0, atol=0.3, metrics="reduction_percent")
+    rows, ok = check_files(new, ref, rtol=0.01, metrics=["amplitudes_Nm"])
+    assert [r["ok"] for r in rows] == [True, False] and not ok
+    rows, ok = check_files([{"orders": [25, 50]}], ref, metrics="reduction_percent")
+    assert not ok and rows[0]["value"] is None and "MISSING" in format_rows(rows)
+
+
+def test_nan_matches_nan_only(tmp_path):
+    save_sweep(_sweep(float("nan")), tmp_path / "failed.json")
+    assert check_files(tmp_path / "failed.json", tmp_path / "failed.json", rtol=0.0)[1]
+    save_sweep(_sweep(3.6e4), tmp_path / "ok.json")
+    rows, ok = check_files(tmp_path / "ok.json", tmp_path / "failed.json", metrics="contact_force_p2p_N")
+    assert not ok and rows[0]["metric"] == "original/15000Nm/1000rpm/contact_force_p2p_N"
+
+
+def test_bad_input_is_one_value_error(runs, tmp_path):
+    save_sweep(_sweep(3.6e4), tmp_path / "sweep.json")
+    save_table([{"orders": [25], "reduction_percent": 60.0}], tmp_path / "table.json")
+    with pytest.raises(ValueError, match="is a sweep, .*table.json' a design_table: they cannot be compared"):
+        check_files(tmp_path / "sweep.json", tmp_path / "table.json")
+    with pytest.raises(ValueError, match="metric 'p2p' is none of its 4 metrics"):
+        check_files(tmp_path / "sweep.json", tmp_path / "sweep.json", metrics=["p2p"])
+    with pytest.raises(ValueError, match="rtol = -1: must be a finite number >= 0"):
+        check_files(tmp_path / "sweep.json", tmp_path / "sweep.json", rtol=-1)
+    with pytest.raises(ValueError, match="absent.json: cannot be read"):
+        check_files(tmp_path / "absent.json", tmp_path / "sweep.json")
+    write_json(tmp_path / "other.json", {"header": {"kind": "figure", "format_version": 1}})
+    with pytest.raises(ValueError, match="other.json: kind = 'figure': none of result, sweep, runup, design_table"):
+        check_files(tmp_path / "other.json", tmp_path / "sweep.json")
+    write_json(tmp_path / "summary.json", runs["nominal"].summary())
+    with pytest.raises(ValueError, match="summary.json: header: missing, and the layout is none of"):
+        check_files(tmp_path / "summary.json", tmp_path / "sweep.json")
+    with pytest.raises(ValueError, match="cannot compare a dict"):
+        assert_matches({"p2p": 1.0}, tmp_path / "sweep.json")
+
+
+def test_update_reference_copies_on_purpose(tmp_path):
+    save_sweep(_sweep(3.6e4), tmp_path / "new.json")
+    save_sweep(_sweep(3.0e4), tmp_path / "ref.json")
+    assert not check_files(tmp_path / "new.json", tmp_path / "ref.json")[1]
+    assert update_reference(tmp_path / "new.json", tmp_path / "ref.json") == tmp_path / "ref.json"
+    rows, ok = check_files(tmp_path / "new.json", tmp_path / "ref.json", rtol=0.0)
+    assert ok and summary(rows) == "0 of 4 metrics out of tolerance (rtol 0)"
+    update_reference(tmp_path / "new.json", tmp_path / "fresh" / "first.json")
+    assert (tmp_path / "fresh" / "first.json").read_bytes() == (tmp_path / "new.json").read_bytes()
+    save_table([{"orders": [25], "reduction_percent": 60.0}], tmp_path / "table.json")
+    with pytest.raises(ValueError, match="ref.json: is a sweep, .*table.json a design_table: not replaced"):
+        update_reference(tmp_path / "table.json", tmp_path / "ref.json")
+    with pytest.raises(ValueError, match="ref.npz: a .json file cannot replace it"):
+        update_reference(tmp_path / "new.json", tmp_path / "ref.npz")
+
+
+def test_readme_regression_example_runs(tmp_path, monkeypatch):
+    """The README's regression test, as written there: record the reference, then the test passes."""
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    code = re.search(r"## Regression tests\s.*?```python\n(.*?)```", text, re.S).group(1)
+    monkeypatch.chdir(tmp_path)
+    namespace = {}
+    exec(compile(code, "README.md", "exec"), namespace)
+    namespace["run"]().save("reference.npz")
+    namespace["test_nominal_point_is_unchanged"]()
