@@ -5,7 +5,9 @@ Everything else goes through :mod:`logging` to stderr as ``pbmva: message``: the
 written and the progress at INFO, warnings and errors; ``--quiet`` keeps only warnings and
 errors (and no progress bars), ``--verbose`` adds DEBUG. Every input problem, a bad option
 included, ends in one line ``pbmva: error: ...`` and exit status 2; a solver failure in one
-line with the time reached and exit status 1; no traceback unless ``--verbose``.
+line with the time reached and exit status 1 (as does a sweep whose every point failed); a
+Ctrl-C in one line and exit status 130; no traceback unless ``--verbose``. Output paths are
+checked before anything runs.
 """
 
 from __future__ import annotations
@@ -16,9 +18,10 @@ import math
 import sys
 from pathlib import Path
 
-from .cli_parser import EXIT_INPUT, build_parser
+from .cli_parser import EXIT_INPUT, WORKER_CAP, build_parser
 
 EXIT_SOLVER = 1
+EXIT_INTERRUPTED = 130
 
 logger = logging.getLogger(__name__)
 
@@ -172,7 +175,11 @@ def cmd_simulate(args):
             ("contact force p2p [kN]", m["contact_force_p2p_N"] / 1e3),
             ("transmitted torque p2p [kNm]", m["transmitted_torque_p2p_Nm"] / 1e3),
             ("contact loss [% of window]", 100 * m["contact_loss_fraction"])]
-    rows += [(f"order {o} amplitude [kN]", a / 1e3) for o, a in m.get("order_amplitudes_N", {}).items()]
+    amplitudes = m.get("order_amplitudes_N", {})
+    if amplitudes is None:
+        # held by a spring or an absorber's potential, the order shaft turned no whole revolution
+        rows.append(("order amplitudes", "none: the order shaft turned no whole revolution in the window"))
+    rows += [(f"order {o} amplitude [kN]", a / 1e3) for o, a in (amplitudes or {}).items()]
     if "kp_Nms_per_rad" in m:
         rows.append(("PI gains Kp [Nms/rad], Ki [Nm/rad]", f"{m['kp_Nms_per_rad']:.4g}, {m['ki_Nm_per_rad']:.4g}"))
     _print_table(f"{model.name}: {args.scenario} scenario, {m['steps']} steps of {m['step_s']:.3g} s "
@@ -208,7 +215,7 @@ def cmd_optimize(args):
     run_design_study(model, orders=orders, combinations=args.combinations, backend=args.backend,
                      budget=args.budget, workers=args.workers, out_dir=args.out, resume=args.resume,
                      seed=args.seed, progress=_progress(args), cost=args.cost, speed_rpm=args.speed,
-                     torque_Nm=args.torque)
+                     torque_Nm=args.torque, overwrite=args.force)
     print((Path(args.out) / "table.md").read_text(), end="")
     return 0
 
@@ -228,7 +235,7 @@ def cmd_runup(args):
 
 def cmd_sweep(args):
     """Nominal-scenario sweep over speeds and torques of one system."""
-    from .study.commands import sweep_study, sweep_table
+    from .study.commands import sweep_failure, sweep_study, sweep_table
 
     model = _load(args)
     speeds = [float(v) for v in _number_list(args.speeds, "--speeds")]
@@ -236,14 +243,15 @@ def cmd_sweep(args):
     data = sweep_study(model, _plant_with_absorber(model, args), speed_fractions=speeds, torque_fractions=torques,
                        workers=args.workers, json_path=args.json, plot=args.plot, progress=_progress(args))
     _print_table(*sweep_table(data))
-    return 0
+    failure = sweep_failure(data)
+    return 0 if failure is None else _failed(f"solver failure: {failure}", EXIT_SOLVER)
 
 
 def cmd_reproduce(args):
     """The paper study in one command, on the shipped models."""
     from .study.paper import reproduce
 
-    reproduce(args.out, quick=args.quick, workers=args.workers, progress=_progress(args))
+    reproduce(args.out, quick=args.quick, workers=args.workers, progress=_progress(args), overwrite=args.force)
     return 0
 
 
@@ -290,6 +298,24 @@ COMMANDS = {"stiffness": cmd_stiffness, "simulate": cmd_simulate, "draw": cmd_dr
 """Command name -> its function."""
 
 
+def _check_before_run(args):
+    """The worker count and every output path (its suffix, folder and rights) of the command, before
+    anything runs or is written."""
+    from .files import FIGURE_SUFFIXES, check_output_file, check_output_folder
+
+    workers = getattr(args, "workers", None)
+    if workers is not None and not 1 <= workers <= WORKER_CAP:
+        raise InputError(f"workers = {workers}: --workers must be from 1 to {WORKER_CAP} (4 per CPU)")
+
+    # a figure without a suffix is written as PNG, or as PNG and SVG
+    for option, suffixes in {"json": (".json",), "npz": (".npz",), "plot": FIGURE_SUFFIXES,
+                             "waterfall": FIGURE_SUFFIXES}.items():
+        if getattr(args, option, None) is not None:
+            check_output_file(getattr(args, option), suffixes, f"--{option}")
+    if getattr(args, "out", None) is not None:
+        check_output_folder(args.out, "--out")
+
+
 def _failed(message, status):
     """Log the one-line ``message`` of a failure (with its traceback at DEBUG) and return the exit ``status``."""
     logger.error(message)
@@ -316,19 +342,26 @@ def main(argv=None) -> int:
         From argparse: status 2 for a bad command line (one line on stderr), 0 after
         ``--help`` or ``--version``.
     """
+    from .analysis.sweeps import failure_text
     from .drivetrain.builder import SolverError
 
     args = build_parser(COMMANDS).parse_args(argv)
     _configure_logging(args.log_level)
     try:
+        _check_before_run(args)
         return args.func(args)
     except SolverError as err:
-        return _failed(f"solver failure: {err}", EXIT_SOLVER)
+        return _failed(f"solver failure: {failure_text(err)}", EXIT_SOLVER)
     except (ValueError, OSError) as err:
-        # ModelFileError, ScenarioError, InputError and option checks are all ValueErrors
+        # ModelFileError, ScenarioError, InputError, option and path checks are ValueErrors; FolderInUse an OSError
         return _failed(f"error: {err}", EXIT_INPUT)
+    except ArithmeticError as err:
+        # a finite value so large or small that the model's numbers overflow (a tuning speed of 1e300 rpm)
+        return _failed(f"error: a number out of range ({type(err).__name__}: {err.args[-1] if err.args else err}); "
+                       "is a value given far too large or too small?", EXIT_INPUT)
     except KeyboardInterrupt:
-        return _failed("interrupted; finished evaluations are kept (rerun with --resume)", 130)
+        kept = "; finished evaluations are kept (rerun with --resume)" if args.command == "optimize" else ""
+        return _failed(f"interrupted{kept}", EXIT_INTERRUPTED)
 
 
 if __name__ == "__main__":

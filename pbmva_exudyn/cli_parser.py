@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
+import os
 
 from .version import __version__
 
@@ -19,17 +21,51 @@ class Parser(argparse.ArgumentParser):
     def error(self, message):
         self.exit(EXIT_INPUT, f"pbmva: error: {message} (see `{self.prog} --help`)\n")
 
+    def _get_values(self, action, arg_strings):
+        # argparse drops a value "--" (``--speed=--``) and hands the option an empty list, which
+        # no type check sees
+        if action.nargs is None and arg_strings == ["--"]:
+            self.error(f"argument {'/'.join(action.option_strings) or action.metavar}: expected one argument")
+        return super()._get_values(action, arg_strings)
 
-def positive(kind):
+
+def number(kind=float, low=0, strict=True):
+    """argparse type: a finite number of ``kind`` above ``low`` (``>= low`` unless ``strict``).
+
+    nan and inf are refused here, naming the option: past this point they would reach the
+    solver and come back as a solver failure, or overflow somewhere.
+    """
     def parse(text):
         try:
             value = kind(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-        if not value > 0:
-            raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+            raise argparse.ArgumentTypeError(f"{text!r} is not {'a whole' if kind is int else 'a'} number") from None
+        if isinstance(value, float) and not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be a finite number, got {text}")
+        if not (value > low if strict else value >= low):
+            raise argparse.ArgumentTypeError(f"must be {'>' if strict else '>='} {low}, got {text}")
         return value
     return parse
+
+
+class NonNegative(argparse.Action):
+    """Store a finite value >= 0 of an option whose ``type`` converts it (argparse's own message when it
+    is no number of that type)."""
+
+    def __call__(self, parser, namespace, value, option_string=None):
+        if not (math.isfinite(value) and value >= 0):
+            raise argparse.ArgumentError(self, f"must be a finite number >= 0, got {value:g}")
+        setattr(namespace, self.dest, value)
+
+
+WORKER_CAP = 4 * (os.cpu_count() or 1)
+"""Most worker processes the command line starts: 4 per CPU (more only compete for the CPUs)."""
+
+
+def workers_arg(q, help_text):
+    """--workers on the parser ``q``: a whole number, from 1 to :data:`WORKER_CAP` (checked before the run,
+    as ``workers = N`` like the library's own check)."""
+    q.add_argument("--workers", type=int, default=None, help=f"{help_text} (1 to {WORKER_CAP}, 4 per CPU)")
 
 
 def step_help():
@@ -80,9 +116,10 @@ def build_parser(commands: dict) -> Parser:
                        "(see `pbmva models`)")
 
     def operating_args(q):
-        q.add_argument("--speed", type=positive(float), metavar="RPM", help="drive shaft speed [rpm]; "
+        q.add_argument("--speed", type=number(), metavar="RPM", help="drive shaft speed [rpm]; "
                        "for a run-up its end speed (default: the model's)")
-        q.add_argument("--torque", type=float, metavar="NM", help="load torque [Nm] (default: the model's)")
+        q.add_argument("--torque", type=float, action=NonNegative, metavar="NM",
+                       help="load torque [Nm], >= 0 (default: the model's)")
 
     def absorber_args(q):
         g = q.add_mutually_exclusive_group()
@@ -96,7 +133,7 @@ def build_parser(commands: dict) -> Parser:
     model_arg(q)
     q.add_argument("--json", metavar="FILE", help="write the numbers as JSON")
     q.add_argument("--plot", metavar="FILE", help="plot K_m and K_ave (PNG or SVG)")
-    q.add_argument("--cycles", type=positive(float), default=3.0, help="mesh cycles shown in the plot (default 3)")
+    q.add_argument("--cycles", type=number(), default=3.0, help="mesh cycles shown in the plot (default 3)")
 
     q = command("simulate", "one run-up or nominal-point simulation")
     model_arg(q)
@@ -104,13 +141,14 @@ def build_parser(commands: dict) -> Parser:
                    help="runup: speed source ramp under load (Fig. 5); nominal: PI-controlled motor at the "
                    "operating point, evaluated over whole revolutions after settling (Fig. 7). Default nominal")
     operating_args(q)
-    q.add_argument("--end-time", type=positive(float), metavar="S",
+    q.add_argument("--end-time", type=number(), metavar="S",
                    help="simulated time [s]; nominal: must cover settling + window; runup: the ramp time")
-    q.add_argument("--step", type=positive(float), metavar="S", help=step_help())
-    q.add_argument("--revolutions", type=int, default=1, help="nominal: whole revolutions in the window (default 1)")
-    q.add_argument("--max-steps", type=positive(float), metavar="N",
+    q.add_argument("--step", type=number(), metavar="S", help=step_help())
+    q.add_argument("--revolutions", type=number(int, 1, strict=False), default=1,
+                   help="nominal: whole revolutions in the window (default 1)")
+    q.add_argument("--max-steps", type=number(), metavar="N",
                    help=f"refuse a run of more steps (default {solver_defaults.max_steps:.3g})")
-    q.add_argument("--max-memory", type=positive(float), metavar="GB",
+    q.add_argument("--max-memory", type=number(), metavar="GB",
                    help=f"refuse a run whose stored results need more [GB] (default "
                    f"{solver_defaults.max_memory / 1e9:g})")
     q.add_argument("--formulation", choices=("symbolic", "python", "linear"), default="symbolic",
@@ -129,7 +167,7 @@ def build_parser(commands: dict) -> Parser:
 
     q = command("tmd", "Den Hartog TMD tuning beside the paper's values")
     model_arg(q)
-    q.add_argument("--speed", type=positive(float), metavar="RPM", help="tuning speed [rpm] (default nominal)")
+    q.add_argument("--speed", type=number(), metavar="RPM", help="tuning speed [rpm] (default nominal)")
     q.add_argument("--json", metavar="FILE", help="write the tuning as JSON")
 
     q = command("optimize", "PBMVA design over order combinations (paper Table 3)")
@@ -144,16 +182,20 @@ def build_parser(commands: dict) -> Parser:
                    "transmitted_torque_p2p or contact_force_rms")
     q.add_argument("--budget", type=int, default=None, help="evaluations per configuration")
     q.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    q.add_argument("--workers", type=int, default=None, help="parallel worker processes (default: CPU count)")
-    q.add_argument("--out", default="optimize-out", metavar="DIR", help="output folder (default optimize-out)")
-    q.add_argument("--resume", action="store_true", help="continue from the evaluation log in --out")
+    workers_arg(q, "parallel worker processes (default: CPU count)")
+    q.add_argument("--out", default="optimize-out", metavar="DIR", help="output folder (default optimize-out); "
+                   "a study in progress holds it, a second one on it is refused")
+    g = q.add_mutually_exclusive_group()
+    g.add_argument("--resume", action="store_true", help="continue from the evaluation log in --out")
+    g.add_argument("--force", action="store_true", help="start afresh in a non-empty --out, writing over an "
+                   "earlier study (without --resume or --force such an --out is refused)")
     q.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     q = command("runup", "run-up of one system with waterfall and order slices")
     model_arg(q)
     absorber_args(q)
-    q.add_argument("--to", type=positive(float), metavar="RPM", help="end speed [rpm] (default: the model's)")
-    q.add_argument("--ramp-time", type=positive(float), metavar="S", help="ramp time [s] (default: the model's)")
+    q.add_argument("--to", type=number(), metavar="RPM", help="end speed [rpm] (default: the model's)")
+    q.add_argument("--ramp-time", type=number(), metavar="S", help="ramp time [s] (default: the model's)")
     q.add_argument("--controlled", action="store_true", help="PI-controlled motor following the ramp instead "
                    "of an ideal speed source")
     q.add_argument("--waterfall", metavar="FILE", help="write the frequency-speed waterfall (PNG or SVG)")
@@ -166,15 +208,18 @@ def build_parser(commands: dict) -> Parser:
                    help="speed fractions of the model's nominal speed, e.g. 0.5,0.75,1.0 (default %(default)s)")
     q.add_argument("--torques", default="1.0", metavar="FRACTIONS",
                    help="load torque fractions of the model's nominal torque, e.g. 0.5,1.0 (default %(default)s)")
-    q.add_argument("--workers", type=int, default=None, help="parallel worker processes")
+    workers_arg(q, "parallel worker processes")
     q.add_argument("--json", metavar="FILE", help="write the sweep as JSON")
     q.add_argument("--plot", metavar="FILE", help="plot contact-force p2p against speed")
     q.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     q = command("reproduce", "the paper study on the shipped models, with report.md/html")
-    q.add_argument("--out", default="pbmva-results", metavar="DIR", help="output folder (default pbmva-results)")
+    q.add_argument("--out", default="pbmva-results", metavar="DIR", help="output folder (default pbmva-results); "
+                   "a run in progress holds it, a second one on it is refused")
+    q.add_argument("--force", action="store_true", help="run again in an --out that holds an earlier report, "
+                   "writing over it (refused without)")
     q.add_argument("--quick", action="store_true", help="reduced study: short budgets, coarse grids")
-    q.add_argument("--workers", type=int, default=None, help="parallel worker processes")
+    workers_arg(q, "parallel worker processes")
     q.add_argument("--no-progress", action="store_true", help="no progress bars")
 
     command("models", "list the shipped model files")

@@ -47,17 +47,18 @@ def _edit(pattern, replacement, text=WIND, count=1):
 
 BAD = [
     # (edit, key named in the message, words of the problem)
-    (lambda: _edit(r"^teeth = 25$", "teeth = 3"), "gear[0].teeth = 3", "integer >= 5"),
+    (lambda: _edit(r"^teeth = 25$", "teeth = 3"), "gear[0].teeth = 3", "in [5, 1000]"),
     (lambda: _edit(r"^teeth = 25$", "teeth = 25.5"), "gear[0].teeth = 25.5", "type int"),
-    (lambda: _edit(r"^module_m = 0.008$", "module_m = 0.0"), "gear[0].module_m = 0.0", "> 0"),
+    (lambda: _edit(r"^module_m = 0.008$", "module_m = 0.0"), "gear[0].module_m = 0.0", "in [0.0001, 0.1]"),
     (lambda: _edit(r"^module_m = 0.008$", 'module_m = "8 mm"'), "gear[0].module_m = '8 mm'", "type float"),
-    (lambda: _edit(r"^face_width_m = 0.020$", "face_width_m = -0.02"), "gear[0].face_width_m = -0.02", "> 0"),
-    (lambda: _edit(r"^inertia_kg_m2 = 1.0$", "inertia_kg_m2 = 0"), "inertia[0].inertia_kg_m2 = 0.0", "> 0"),
+    (lambda: _edit(r"^face_width_m = 0.020$", "face_width_m = -0.02"), "gear[0].face_width_m = -0.02", "in [0.001, 2]"),
+    (lambda: _edit(r"^inertia_kg_m2 = 1.0$", "inertia_kg_m2 = 0"), "inertia[0].inertia_kg_m2 = 0.0",
+     "in [1e-09, 1e+09]"),
     (lambda: _edit(r"^pressure_angle_deg = 20.0$", "pressure_angle_deg = 40.0"), "gear[0].pressure_angle_deg = 40.0",
-     "between 10 and 35"),
+     "in [10, 35]"),
     (lambda: _edit(r"^pressure_angle_deg = 20.0$", "pressure_angle_deg = 9.0"), "gear[0].pressure_angle_deg = 9.0",
-     "between 10 and 35"),
-    (lambda: _edit(r"^damping_ratio = 0.707$", "damping_ratio = -0.1"), "mesh[0].damping_ratio = -0.1", ">= 0"),
+     "in [10, 35]"),
+    (lambda: _edit(r"^damping_ratio = 0.707$", "damping_ratio = -0.1"), "mesh[0].damping_ratio = -0.1", "in [0, 10]"),
     (lambda: _edit(r"^basic_rack_factor = 1.0$", "basic_rack_factor = 1.0\ncontact_ratio = 2.3"),
      "mesh[0].contact_ratio = 2.3", "Cai-Hayashi"),
     (lambda: _edit(r"^basic_rack_factor = 1.0$", "basic_rack_factor = 1.0\ncontact_ratio = 0.9"),
@@ -68,28 +69,36 @@ BAD = [
     (lambda: _edit(r'^driven = "wheel"$', 'driven = "whee1"'), "mesh[0].driven = 'whee1'", "not a gear name"),
     (lambda: _edit(r'^load_shaft = "slow"$', 'load_shaft = "medium"'), "operating_point.load_shaft = 'medium'",
      "not a shaft"),
-    (lambda: _edit(r"^speed_rpm = 1000.0$", "speed_rpm = -5"), "operating_point.speed_rpm = -5.0", "> 0"),
-    (lambda: _edit(r"^orders = \[25, 50, 75\]$", "orders = [25, 0]"), "absorber.orders = [25, 0]", "integers >= 1"),
+    (lambda: _edit(r"^speed_rpm = 1000.0$", "speed_rpm = -5"), "operating_point.speed_rpm = -5.0", "in [0.1, 100000]"),
+    (lambda: _edit(r"^orders = \[25, 50, 75\]$", "orders = [25, 0]"), "absorber.orders = [25, 0]",
+     "integers in [1, 1000]"),
     (lambda: _edit(r"^damping_Nms_per_rad = 254.22$", "damping_Nms_per_rad = -1"),
-     "tmd.variants.paper.damping_Nms_per_rad = -1.0", ">= 0"),
+     "tmd.variants.paper.damping_Nms_per_rad = -1.0", "in [0, 1e+12]"),
     (lambda: _edit(r"^teeth = 25$", "teeth = "), "(file)", "not valid TOML"),
 ]
+
+
+def assert_refused(path, capsys, key, problem, argv=("stiffness",)):
+    """The model file at ``path`` fails to load with one message that starts with the file and
+    ``key`` (with its value) and holds ``problem``; ``pbmva ARGV path`` prints just that line
+    and exits with status 2."""
+    with pytest.raises(ModelFileError) as err:
+        load_model(path)
+    message = str(err.value)
+    assert message.startswith(f"{path}: {key}")
+    assert problem in message
+    assert main([*argv, str(path)]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert lines == [f"pbmva: error: {message}"], "one line, no traceback"
+    assert "Traceback" not in captured.err + captured.out
 
 
 @pytest.mark.parametrize("make, key, problem", BAD, ids=[b[1] for b in BAD])
 def test_bad_model_file_names_file_key_and_value(tmp_path, capsys, make, key, problem):
     path = tmp_path / "broken.toml"
     path.write_text(make())
-    with pytest.raises(ModelFileError) as err:
-        load_model(path)
-    message = str(err.value)
-    assert message.startswith(f"{path}: {key}")
-    assert problem in message
-    assert main(["stiffness", str(path)]) == 2
-    captured = capsys.readouterr()
-    lines = captured.err.strip().splitlines()
-    assert lines == [f"pbmva: error: {message}"], "one line, no traceback"
-    assert "Traceback" not in captured.err + captured.out
+    assert_refused(path, capsys, key, problem)
 
 
 def test_contact_ratio_from_geometry_outside_the_model_is_refused():

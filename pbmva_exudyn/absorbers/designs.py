@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass
 
 from ..drivetrain import components as c
+from ..drivetrain import model_file as mf
 from .magnetic_spring import DEFAULT_ASPECT_RATIO, MagneticSpringDesign
 from ..files import write_json
 from .tmd import den_hartog
@@ -30,12 +31,8 @@ DEN_HARTOG = "den_hartog"
 """Name of the consistent Den Hartog tuning among the TMD variants."""
 
 
-class AbsorberFileError(ValueError):
-    """An absorber file that cannot be used; the message names file, key and value."""
-
-    def __init__(self, path, key, value, problem):
-        self.path, self.key, self.value, self.problem = str(path), key, value, problem
-        super().__init__(f"{self.path}: {key} = {value!r}: {problem}")
+class AbsorberFileError(mf.InputFileError):
+    """An absorber file that cannot be used; the one-line message names file, key and value."""
 
 
 @dataclass(frozen=True)
@@ -260,60 +257,35 @@ def _mass_ratio_for_zeta(zeta):
     return s / (1.0 - s) if s < 1.0 else math.inf
 
 
-def _finite(v):
-    return None if math.isfinite(v) else "must be finite"
-
-
 def _non_negative(v):
-    return None if math.isfinite(v) and v >= 0 else "must be finite and >= 0"
+    return None if v >= 0 else "must be >= 0"
 
 
-def _positive(v):
-    return None if math.isfinite(v) and v > 0 else "must be finite and > 0"
-
-
-def _order(v):
-    return None if v >= 1 else "must be an integer >= 1"
-
-
-# kind -> key -> (type, required, check)
+# kind -> key -> (type, required, check), with the physical ranges of the model files; every
+# float must be finite. Energy swing and stiffness are derived from amplitude and order.
 _SCHEMA = {
-    "pbmva": {"type": (str, True, None), "shaft": (str, True, None), "aspect_ratio": (float, False, _positive),
+    "pbmva": {"type": (str, True, None), "shaft": (str, True, None), "aspect_ratio": (float, False, mf.ASPECT_RATIO),
               "include_rotor_inertia": (bool, False, None), "springs": (list, True, None),
               "source": (dict, False, None)},
-    "spring": {"pole_pairs": (int, True, _order), "amplitude_Nm": (float, True, _non_negative),
-               "phase_rad": (float, True, _finite), "rotor_inertia_kg_m2": (float, False, _non_negative),
+    "spring": {"pole_pairs": (int, True, mf.ORDER), "amplitude_Nm": (float, True, mf.TORQUE),
+               "phase_rad": (float, True, mf.PHASE), "rotor_inertia_kg_m2": (float, False, mf.ROTOR_INERTIA),
                "energy_swing_J": (float, False, _non_negative), "stiffness_Nm_per_rad": (float, False, _non_negative)},
-    "tmd": {"type": (str, True, None), "shaft": (str, True, None), "inertia_kg_m2": (float, True, _positive),
-            "stiffness_Nm_per_rad": (float, True, _positive), "damping_Nms_per_rad": (float, True, _non_negative),
+    "tmd": {"type": (str, True, None), "shaft": (str, True, None), "inertia_kg_m2": (float, True, mf.INERTIA),
+            "stiffness_Nm_per_rad": (float, True, mf.STIFFNESS), "damping_Nms_per_rad": (float, True, mf.DAMPING),
             "variant": (str, False, None), "source": (dict, False, None)},
 }
 _DERIVED_TOLERANCE = 1e-6
 
 
 def _checked(path, kind, data, label):
+    """A copy of the JSON object ``data`` checked against ``_SCHEMA[kind]``, ints made floats where asked."""
+    def fail(key, value, problem):
+        raise AbsorberFileError(path, key, value, problem)
+
     if not isinstance(data, dict):
-        raise AbsorberFileError(path, label or "(file)", data, "must be a JSON object")
-    schema = _SCHEMA[kind]
-    prefix = f"{label}." if label else ""
-    for key in data:
-        if key not in schema:
-            raise AbsorberFileError(path, prefix + key, data[key], f"unknown key (known: {', '.join(schema)})")
-    for key, (kind_type, required, check) in schema.items():
-        if key not in data:
-            if required:
-                raise AbsorberFileError(path, prefix + key, None, "missing required key")
-            continue
-        value = data[key]
-        wrong = isinstance(value, bool) and kind_type is not bool
-        if kind_type is float and isinstance(value, int) and not wrong:
-            value = data[key] = float(value)
-        if wrong or not isinstance(value, kind_type):
-            raise AbsorberFileError(path, prefix + key, value, f"must be of type {kind_type.__name__}")
-        problem = check(value) if check else None
-        if problem:
-            raise AbsorberFileError(path, prefix + key, value, problem)
-    return data
+        fail(label or "(file)", data, "must be a JSON object")
+    # JSON has no Infinity or NaN, but Python's json module reads them: check_table refuses them
+    return mf.check_table(data, _SCHEMA[kind], label, fail, missing=None)
 
 
 def absorber_from_dict(data, path="<dict>", model=None) -> PbmvaDesign | TmdDesign:
@@ -327,17 +299,19 @@ def absorber_from_dict(data, path="<dict>", model=None) -> PbmvaDesign | TmdDesi
     AbsorberFileError
         Naming file, key and value of the first problem.
     """
-    kind = data.get("type") if isinstance(data, dict) else None
+    if not isinstance(data, dict):
+        raise AbsorberFileError(path, "(file)", data, "must be a JSON object with a 'type' key")
+    kind = data.get("type")
     if kind not in ("pbmva", "tmd"):
         raise AbsorberFileError(path, "type", kind, "must be 'pbmva' or 'tmd'")
-    data = _checked(path, kind, dict(data), "")
+    data = _checked(path, kind, data, "")
     if model is not None and data["shaft"] not in model.drivetrain.shafts:
         raise AbsorberFileError(path, "shaft", data["shaft"],
                                 f"not a shaft of model {model.name!r} (shafts: {model.drivetrain.shafts})")
     if kind == "tmd":
         return TmdDesign(data["shaft"], data["inertia_kg_m2"], data["stiffness_Nm_per_rad"],
                          data["damping_Nms_per_rad"], data.get("variant", DEN_HARTOG))
-    springs = [_checked(path, "spring", dict(s), f"springs[{i}]") for i, s in enumerate(data["springs"])]
+    springs = [_checked(path, "spring", s, f"springs[{i}]") for i, s in enumerate(data["springs"])]
     if not springs:
         raise AbsorberFileError(path, "springs", [], "needs at least one spring")
     orders = [s["pole_pairs"] for s in springs]
@@ -366,15 +340,22 @@ def save_absorber(design: PbmvaDesign | TmdDesign, path, source: dict | None = N
 
 
 def read_absorber(path, model=None) -> PbmvaDesign | TmdDesign:
-    """Read and check an absorber JSON file (PBMVA or TMD); ``model`` checks the shaft."""
+    """Read and check an absorber JSON file (PBMVA or TMD); ``model`` checks the shaft.
+
+    Raises
+    ------
+    AbsorberFileError
+        For a file that cannot be read, is too large or not UTF-8, is not JSON, or holds a
+        design that :func:`absorber_from_dict` refuses.
+    """
+    text = mf.read_text_file(path, AbsorberFileError)
     try:
-        with open(path) as f:
-            data = json.load(f)
-    except OSError as err:
-        raise AbsorberFileError(path, "(file)", str(path), f"cannot be read: {err.strerror}") from None
+        data = json.loads(text)
     except json.JSONDecodeError as err:
         raise AbsorberFileError(path, "(file)", f"line {err.lineno} column {err.colno}",
                                 f"not valid JSON: {err.msg}") from None
+    except RecursionError:
+        raise AbsorberFileError(path, "(file)", mf.MISSING, "not valid JSON: nested too deeply") from None
     return absorber_from_dict(data, path, model)
 
 

@@ -3,7 +3,7 @@
 One evaluation is one ``nominal`` scenario run of the plant with a set of magnetic
 springs. :class:`Evaluator` runs batches of them on a ``concurrent.futures`` executor,
 answers repeated designs from a cache, and appends every finished evaluation to a
-JSON-lines :class:`EvaluationLog` (flushed and fsynced), so an interrupted study keeps
+JSON-lines :class:`EvaluationLog` (line-atomic and fsynced), so an interrupted study keeps
 its work and a resumed one replays it without simulating again.
 
 Example
@@ -23,12 +23,11 @@ import functools
 import hashlib
 import inspect
 import json
+import logging
 import math
-import os
 import signal
 import threading
 import time
-from concurrent.futures import as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,12 +37,16 @@ from ..drivetrain.builder import SolverError
 from ..drivetrain.gear_pair import resolve_meshes
 from ..drivetrain.scenarios import nominal
 from ..drivetrain.settings import RPM, ControllerSettings, OperatingPoint, SolverSettings
+from ..files import JsonLines, read_json_lines
+from ..parallel import completed, stop_pool
 
 COSTS = {"contact_force_p2p": "contact_force_p2p_N", "transmitted_torque_p2p": "transmitted_torque_p2p_Nm",
          "contact_force_rms": "contact_force_rms_N"}
 """Cost names -> the window metric of the first mesh they minimise."""
 
 _KEPT_METRICS = (*COSTS.values(), "contact_force_mean_N", "contact_loss_fraction")
+
+logger = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -203,6 +206,10 @@ def record_key(record) -> str:
 class EvaluationLog:
     """Append-only JSON-lines log of evaluations, one record a line, and its cache.
 
+    The file is a :class:`~pbmva_exudyn.files.JsonLines`: each record is on disk, whole,
+    before :meth:`append` returns, and a resumed log sets a damaged line (a crash cut it
+    short) aside into ``<log>.corrupt``, so that its design is simulated again.
+
     Parameters
     ----------
     path : str or Path, optional
@@ -223,30 +230,23 @@ class EvaluationLog:
     def __init__(self, path=None, fingerprint: str = "", resume: bool = False):
         self.path = None if path is None else Path(path)
         self.fingerprint = fingerprint
-        self.cache = {}
-        self.loaded = frozenset()
-        self._file = None
-        if self.path is None:
-            return
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        if resume and self.path.exists():
-            self.cache = {record_key(r): r for r in read_log(self.path) if r.get("problem") == fingerprint}
-            self.loaded = frozenset(self.cache)
-        self._file = open(self.path, "a" if resume else "w")
+        self._file = None if path is None else JsonLines(path, resume, _is_record)
+        if self._file is not None and self._file.set_aside:
+            logger.warning("%s: set %d damaged line(s) aside into %s; their designs are simulated again",
+                           self.path, self._file.set_aside, self._file.corrupt)
+        self.cache = {record_key(r): r for r in getattr(self._file, "records", ()) if r["problem"] == fingerprint}
+        self.loaded = frozenset(self.cache)
 
     def append(self, record: dict):
-        """Store a record, on disk before this returns (flush + fsync)."""
+        """Store a record, on disk before this returns."""
         record = dict(record, problem=self.fingerprint)
         self.cache[record_key(record)] = record
         if self._file is not None:
-            self._file.write(json.dumps(record) + "\n")
-            self._file.flush()
-            os.fsync(self._file.fileno())
+            self._file.append(record)
 
     def close(self):
         if self._file is not None:
             self._file.close()
-            self._file = None
 
     def __enter__(self):
         return self
@@ -255,16 +255,23 @@ class EvaluationLog:
         self.close()
 
 
+_RECORD_KEYS = ("orders", "amplitudes_Nm", "phases_rad", "metrics", "problem")
+
+
+def _is_record(obj) -> bool:
+    """Whether a logged JSON object is a whole record: its keys, a metrics dict, numbers for the design."""
+    if not (all(k in obj for k in _RECORD_KEYS) and isinstance(obj["metrics"], dict)):
+        return False
+    try:
+        record_key(obj)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
 def read_log(path) -> list:
-    """Records of a log file; a last line cut short by a crash is skipped."""
-    records = []
-    with open(path) as f:
-        for line in f:
-            try:
-                records.append(json.loads(line))
-            except json.JSONDecodeError:
-                continue
-    return records
+    """Records of a log file; damaged lines (a last line cut short by a crash) are left out."""
+    return read_json_lines(path, _is_record)
 
 
 class Stopped(Exception):
@@ -287,13 +294,16 @@ class Evaluator:
         raises (e.g. ``KeyboardInterrupt``) stops the study.
     cost : str
         Name in :data:`COSTS` shown as the best so far.
+    own_executor : bool
+        The executor is a process pool made for this evaluator: :meth:`stop` shuts it down
+        (:func:`~pbmva_exudyn.parallel.stop_pool`), so that no simulation outlives the study.
 
     Thread safe: the optimizers of several configurations share one evaluator.
     """
 
     def __init__(self, problem, log, executor=None, progress=None, on_evaluation=None,
-                 cost="contact_force_p2p"):
-        self.problem, self.log, self.executor = problem, log, executor
+                 cost="contact_force_p2p", own_executor=False):
+        self.problem, self.log, self.executor, self.own_executor = problem, log, executor, own_executor
         self.progress, self.on_evaluation = progress, on_evaluation
         self.cost_name, self.metric = cost, COSTS[cost]
         self.simulations = 0
@@ -322,7 +332,7 @@ class Evaluator:
             with self._lock:
                 self._pending.update(futures)
             try:
-                for future in as_completed(futures):
+                for future in completed(futures):
                     self._finish(future.result())
             finally:
                 for future in futures:
@@ -336,12 +346,18 @@ class Evaluator:
         return record["metrics"][self.metric]
 
     def stop(self):
-        """Make every further :meth:`evaluate` raise :class:`Stopped`; cancel what has not started."""
+        """Make every further :meth:`evaluate` raise :class:`Stopped`; cancel what has not started.
+
+        An own pool is shut down at once: the simulations running get a short grace to finish
+        (and be logged by the threads waiting for them), stragglers are terminated.
+        """
         self._stopped.set()
         with self._lock:
             pending = list(self._pending)
         for future in pending:
             future.cancel()
+        if self.own_executor:
+            stop_pool(self.executor)
 
     def _finish(self, record):
         with self._lock:

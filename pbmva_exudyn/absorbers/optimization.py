@@ -27,7 +27,7 @@ import dataclasses
 import math
 import sys
 import time
-from concurrent.futures import FIRST_EXCEPTION, CancelledError, ThreadPoolExecutor, wait
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -36,11 +36,11 @@ from tqdm import tqdm
 from . import backends
 from .designs import PbmvaDesign
 from ..drivetrain.builder import SolverError
-from .evaluation_log import DesignProblem, EvaluationLog, Evaluator, Stopped, design_key, record_key
+from .evaluation_log import DesignProblem, EvaluationLog, Evaluator, design_key, record_key
 from ..drivetrain.step_check import check_step
 from .design_options import check_options, check_orders, configurations
 from .hot_start import InfluenceMap, fourier_start, influence_map, probe_designs
-from ..parallel import make_executor
+from ..parallel import completed, make_executor
 from .starts import start_designs
 
 DEFAULT_BUDGET = 120
@@ -220,7 +220,7 @@ def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", 
     cost : {"contact_force_p2p", "transmitted_torque_p2p", "contact_force_rms"}
     workers : int or concurrent.futures.Executor
         1: everything in this process; N > 1: a process pool of N; or any executor
-        (e.g. dask's ``client.getmake_executor()``).
+        (e.g. dask's ``client.get_executor()``).
     log_path : str or Path, optional
         JSON-lines evaluation log.
     resume : bool
@@ -266,10 +266,11 @@ def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", 
     total = 1 + 2 * len(orders) + len(confs) * (2 + budget)
     with EvaluationLog(log_path, problem.fingerprint, resume) as log, _progress_bar(progress, total) as bar, \
             backends.python_sigint():
-        evaluator = Evaluator(problem, log, executor, bar, on_evaluation, cost)
+        evaluator = Evaluator(problem, log, executor, bar, on_evaluation, cost, own_executor=own_pool)
         try:
             result = _study(evaluator, problem, confs, backend, budget, max_amplitude, hot_start, options)
         except BaseException:
+            # an own pool is stopped at once, not after every running simulation has finished
             evaluator.stop()
             raise
         finally:
@@ -347,17 +348,22 @@ def _design(problem, record):
 
 
 def _in_threads(function, items, evaluator):
-    """``[function(item) for item in items]``, one thread each; the first failure stops them all."""
+    """``[function(item) for item in items]``, one thread each; the first failure stops them all.
+
+    The first failure is the one raised: the others follow from the stop (``Stopped``, a
+    cancelled simulation, a pool shut down under a thread).
+    """
     with ThreadPoolExecutor(len(items), thread_name_prefix="pbmva-configuration") as threads:
         futures = [threads.submit(function, item) for item in items]
         try:
-            wait(futures, return_when=FIRST_EXCEPTION)
+            # polling: the kernel may hand a Ctrl-C to any thread, and the main thread, blocked in a
+            # plain wait, would raise it only once every configuration had finished
+            failed = next((f for f in completed(futures) if f.exception() is not None), None)
         except BaseException:  # interrupted while waiting
             evaluator.stop()
             raise
-        if any(f.done() and f.exception() is not None for f in futures):
+        if failed is not None:
             evaluator.stop()
             wait(futures)
-            errors = [f.exception() for f in futures if f.exception() is not None]
-            raise next((e for e in errors if not isinstance(e, (Stopped, CancelledError))), errors[0])
+            raise failed.exception()
         return [f.result() for f in futures]

@@ -22,7 +22,6 @@ import math
 import os
 import sys
 import time
-from concurrent.futures import as_completed
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +29,7 @@ from tqdm import tqdm
 
 from ..drivetrain import scenarios
 from ..drivetrain.builder import SolverError
-from ..parallel import make_executor
+from ..parallel import completed, make_executor, stop_pool
 from ..drivetrain.settings import RPM, SolverSettings
 
 
@@ -91,13 +90,34 @@ def map_tasks(function, tasks, workers, progress, desc):
                     bar.update(1)
             else:
                 futures = {executor.submit(function, *task): i for i, task in enumerate(tasks)}
-                for future in as_completed(futures):
+                for future in completed(futures):
                     results[futures[future]] = future.result()
                     bar.update(1)
+        except BaseException:
+            # interrupted: an own pool stops at once, not after every running point
+            if own:
+                stop_pool(executor)
+            raise
         finally:
             if own:
                 executor.shutdown(wait=True, cancel_futures=True)
     return results
+
+
+def failure_text(err: SolverError) -> str:
+    """A solver failure in one line, never with a negative time.
+
+    A failure at a time before 0 (one the fuzzing of the command line met) is reported as
+    one at the start, a failure at a NaN time as one at an unknown time.
+
+    Example
+    -------
+    >>> failure_text(SolverError(-0.5, "the Newton iteration did not converge"))
+    'solver failed at its start: the Newton iteration did not converge'
+    """
+    if err.time >= 0:
+        return str(err)
+    return f"solver failed {'at its start' if err.time < 0 else 'at an unknown time'}: {err.cause}"
 
 
 def order_ripple(order_amplitudes) -> float:
@@ -138,7 +158,7 @@ def nominal_point(plant, op, controller, solver: SolverSettings = SolverSettings
         try:
             r = scenarios.nominal(plant, op, controller, attempt)
         except SolverError as err:
-            point.update(retried=True, error=str(err))
+            point.update(retried=True, error=failure_text(err))
             continue
         k = r.in_window()
         acceleration = np.gradient(r.speeds[r.drive_shaft], r.time)[k]

@@ -24,9 +24,10 @@ from __future__ import annotations
 
 __all__ = ["Inertia", "Gear", "ShaftSpring", "GearMesh", "DAMPING_BASES", "SpeedProfile", "SpeedSource",
            "SpeedController", "LoadTorque", "MagneticSpring", "ActiveRippleCancellation", "TunedMassDamper",
-           "Element", "Drivetrain"]
+           "Element", "Drivetrain", "DrivetrainError", "RATIO_TOLERANCE"]
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 from .absorber_elements import ActiveRippleCancellation, MagneticSpring, TunedMassDamper
@@ -157,6 +158,38 @@ _ELEMENTS_ON_SHAFT = (Inertia, Gear, SpeedSource, SpeedController, LoadTorque, M
                       ActiveRippleCancellation, TunedMassDamper)
 
 
+def _shaft_fields(element) -> tuple:
+    """The fields of an element that name shafts."""
+    if isinstance(element, ShaftSpring):
+        return ("shaft_a", "shaft_b")
+    return ("shaft",) if isinstance(element, _ELEMENTS_ON_SHAFT) else ()
+
+
+RATIO_TOLERANCE = 1e-9
+"""Relative tolerance on the speed ratios around a loop of meshes and shaft springs [-]: the
+paths of a loop must agree to rounding (ratios of tooth numbers), anything more locks the loop."""
+
+
+class DrivetrainError(ValueError):
+    """A drivetrain graph that cannot be simulated, at one field of one element.
+
+    Attributes
+    ----------
+    index : int
+        Position of the element at fault in ``Drivetrain.elements``.
+    field : str
+        Its field at fault (``"name"``, ``"shaft"``, ``"driven"``, ``"shaft_b"`` ...).
+    value
+        That field's value.
+    problem : str
+        What is wrong with it.
+    """
+
+    def __init__(self, index, element, field, problem):
+        self.index, self.field, self.value, self.problem = index, field, getattr(element, field), problem
+        super().__init__(f"{type(element).__name__} {element.name!r}: {field} = {self.value!r}: {problem}")
+
+
 @dataclass(frozen=True)
 class Drivetrain:
     """A graph of shafts (rigid inertia groups) and the elements between them.
@@ -167,6 +200,15 @@ class Drivetrain:
     elements : tuple
         Any of the element classes of this module, each with a unique name.
     description : str
+
+    Raises
+    ------
+    DrivetrainError
+        For a name used twice, a mesh of anything but two gears on two shafts, a second mesh
+        of the same two gears, an element on a shaft that carries no inertia, a shaft spring
+        from a shaft to itself, or a loop of meshes and shaft springs whose speed ratios
+        disagree (a shaft spring has ratio 1): such a loop locks, or winds its springs up
+        without end.
     """
 
     name: str
@@ -176,23 +218,78 @@ class Drivetrain:
 
     def __post_init__(self):
         by_name = {}
-        for element in self.elements:
+        for i, element in enumerate(self.elements):
             if element.name in by_name:
-                raise ValueError(f"drivetrain {self.name!r}: element name {element.name!r} is used twice")
+                raise DrivetrainError(i, element, "name", f"is used twice in drivetrain {self.name!r}")
             by_name[element.name] = element
         object.__setattr__(self, "_by_name", by_name)
-        for mesh in self.of_type(GearMesh):
-            for gear in (mesh.driver, mesh.driven):
-                if not isinstance(by_name.get(gear), Gear):
-                    raise ValueError(f"mesh {mesh.name!r}: {gear!r} is not a gear of the drivetrain")
+        self._check_meshes()
         shafts = set(self.shafts)
-        for e in self.of_type(*_ELEMENTS_ON_SHAFT):
-            if e.shaft not in shafts:
-                raise ValueError(f"{type(e).__name__} {e.name!r}: shaft {e.shaft!r} carries no inertia")
-        for spring in self.of_type(ShaftSpring):
-            for shaft in (spring.shaft_a, spring.shaft_b):
-                if shaft not in shafts:
-                    raise ValueError(f"shaft spring {spring.name!r}: shaft {shaft!r} carries no inertia")
+        for i, e in enumerate(self.elements):
+            for name in _shaft_fields(e):
+                if getattr(e, name) not in shafts:
+                    raise DrivetrainError(i, e, name, "carries no inertia (no gear or inertia sits on it)")
+            if isinstance(e, ShaftSpring) and e.shaft_a == e.shaft_b:
+                raise DrivetrainError(i, e, "shaft_b", "a shaft spring joins two shafts, not a shaft to itself")
+        links, reached = self._links(), set()
+        for shaft in self.shafts:
+            if shaft not in reached:
+                reached |= self._ratios_from(shaft, links).keys()
+
+    def _check_meshes(self):
+        """Each mesh joins two gears on two shafts, and no two meshes the same two gears."""
+        pairs = {}
+        for i, mesh in enumerate(self.elements):
+            if not isinstance(mesh, GearMesh):
+                continue
+            for name in ("driver", "driven"):
+                if not isinstance(self._by_name.get(getattr(mesh, name)), Gear):
+                    raise DrivetrainError(i, mesh, name, "is not a gear of the drivetrain")
+            driver, driven = self[mesh.driver], self[mesh.driven]
+            if driver is driven:
+                raise DrivetrainError(i, mesh, "driven", "a gear cannot mesh with itself")
+            if driver.shaft == driven.shaft:
+                raise DrivetrainError(i, mesh, "driven", f"sits on the driver's shaft {driver.shaft!r}: "
+                                      "a mesh joins two shafts")
+            pair = frozenset((mesh.driver, mesh.driven))
+            if pair in pairs:
+                raise DrivetrainError(i, mesh, "driven", f"a second mesh of these two gears "
+                                      f"(the first is {pairs[pair]!r})")
+            pairs[pair] = mesh.name
+
+    def _links(self) -> dict:
+        """Shaft -> ``(other shaft, its speed over this shaft's, element index)`` of every mesh and spring."""
+        links = {s: [] for s in self.shafts}
+        for i, e in enumerate(self.elements):
+            if isinstance(e, GearMesh):
+                a, b = self[e.driver], self[e.driven]
+                ends, ratio = (a.shaft, b.shaft), a.geometry.base_radius / b.geometry.base_radius
+            elif isinstance(e, ShaftSpring):
+                ends, ratio = (e.shaft_a, e.shaft_b), 1.0
+            else:
+                continue
+            links[ends[0]].append((ends[1], ratio, i))
+            links[ends[1]].append((ends[0], 1.0 / ratio, i))
+        return links
+
+    def _ratios_from(self, reference: str, links: dict) -> dict:
+        """Speed over ``reference``'s of every shaft connected to it, each link checked against the others."""
+        ratios, todo = {reference: 1.0}, [reference]
+        while todo:
+            shaft = todo.pop()
+            for other, ratio, i in links[shaft]:
+                speed = ratios[shaft] * ratio
+                if other not in ratios:
+                    ratios[other] = speed
+                    todo.append(other)
+                elif not math.isclose(ratios[other], speed, rel_tol=RATIO_TOLERANCE):
+                    element = self.elements[i]
+                    raise DrivetrainError(
+                        i, element, "driven" if isinstance(element, GearMesh) else "shaft_b",
+                        f"closes a loop of meshes and shaft springs whose speed ratios disagree: shaft {other!r} "
+                        f"turns at {ratios[other]:.6g} times the speed of {reference!r} one way round and at "
+                        f"{speed:.6g} the other (its meshes lock, its springs wind up)")
+        return ratios
 
     def __getitem__(self, name: str):
         return self._by_name[name]
@@ -223,22 +320,7 @@ class Drivetrain:
         ValueError
             If a shaft is not connected to ``reference`` by meshes or shaft springs.
         """
-        links = {s: [] for s in self.shafts}
-        for mesh in self.of_type(GearMesh):
-            a, b = self[mesh.driver], self[mesh.driven]
-            ratio = a.geometry.base_radius / b.geometry.base_radius
-            links[a.shaft].append((b.shaft, ratio))
-            links[b.shaft].append((a.shaft, 1.0 / ratio))
-        for spring in self.of_type(ShaftSpring):
-            links[spring.shaft_a].append((spring.shaft_b, 1.0))
-            links[spring.shaft_b].append((spring.shaft_a, 1.0))
-        ratios, todo = {reference: 1.0}, [reference]
-        while todo:
-            shaft = todo.pop()
-            for other, ratio in links[shaft]:
-                if other not in ratios:
-                    ratios[other] = ratios[shaft] * ratio
-                    todo.append(other)
+        ratios = self._ratios_from(reference, self._links())
         missing = [s for s in self.shafts if s not in ratios]
         if missing:
             raise ValueError(f"drivetrain {self.name!r}: shafts {missing} are not connected to {reference!r}")

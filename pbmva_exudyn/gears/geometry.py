@@ -62,6 +62,15 @@ class GearGeometry:
             # `not value > 0` also rejects NaN
             if not value > 0:
                 raise ValueError(f"{name} must be > 0, got {value!r}")
+        for name in ("module", "face_width", "density", "profile_shift", "addendum_coefficient",
+                     "dedendum_coefficient"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"{name} must be finite, got {getattr(self, name)!r}")
+        # the tangents of the transverse angles need both angles inside a right angle
+        if not 0.0 < self.pressure_angle < math.pi / 2:
+            raise ValueError(f"pressure_angle must be in (0, 90) degrees, got {_degrees(self.pressure_angle)}")
+        if not abs(self.helix_angle) < math.pi / 2:
+            raise ValueError(f"helix_angle must be in (-90, 90) degrees, got {_degrees(self.helix_angle)}")
 
     @property
     def transverse_module(self) -> float:
@@ -110,11 +119,16 @@ def _involute(angle):
     return math.tan(angle) - angle
 
 
+def _degrees(angle):
+    """An angle in radians as the degrees a user writes (``20 deg``), for messages."""
+    return f"{math.degrees(angle):.10g} deg"
+
+
 def _check_pair(g1, g2):
-    for name in ("module", "pressure_angle", "helix_angle"):
+    for name, shown in (("module", repr), ("pressure_angle", _degrees), ("helix_angle", _degrees)):
         a, b = getattr(g1, name), getattr(g2, name)
         if not math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12):
-            raise ValueError(f"gears do not mesh: {name} differs ({a!r} vs {b!r})")
+            raise ValueError(f"gears do not mesh: {name} differs ({shown(a)} vs {shown(b)})")
 
 
 def working_pressure_angle(g1, g2) -> float:
@@ -133,12 +147,14 @@ def working_pressure_angle(g1, g2) -> float:
     target = _involute(g1.transverse_pressure_angle) + 2 * (
         g1.profile_shift + g2.profile_shift
     ) * math.tan(g1.pressure_angle) / (g1.teeth + g2.teeth)
-    if not target > 0:
+    upper = math.pi / 2 - 1e-9
+    # outside (0, inv(upper)) the root finder has no sign change to start from
+    if not 0 < target < _involute(upper):
         raise ValueError(
             f"profile shifts x1 + x2 = {g1.profile_shift + g2.profile_shift!r}"
-            " leave no working pressure angle"
+            f" leave no working pressure angle (inv(alpha_wt) = {target:.6g})"
         )
-    return brentq(lambda a: _involute(a) - target, 0.0, math.pi / 2 - 1e-9, xtol=1e-15, rtol=1e-15)
+    return brentq(lambda a: _involute(a) - target, 0.0, upper, xtol=1e-15, rtol=1e-15)
 
 
 def centre_distance(g1, g2) -> float:
@@ -171,6 +187,12 @@ def contact_ratio(g1, g2) -> float:
     1.7547
     """
     alpha_wt = working_pressure_angle(g1, g2)
+    for g in (g1, g2):
+        if not g.tip_radius > g.base_radius:
+            raise ValueError(
+                f"the tip circle (radius {g.tip_radius!r} m) of the {g.teeth}-tooth gear lies inside its"
+                f" base circle ({g.base_radius!r} m): addendum + profile shift too small for an involute flank"
+            )
     path = (
         math.sqrt(g1.tip_radius**2 - g1.base_radius**2)
         + math.sqrt(g2.tip_radius**2 - g2.base_radius**2)

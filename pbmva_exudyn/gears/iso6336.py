@@ -17,6 +17,10 @@ C_COEFFICIENTS = (
     0.04723, 0.15551, 0.25791, -0.00635, -0.11654, -0.00193, -0.24188, 0.00529, 0.00182
 )
 
+#: Sums of the profile shifts, ``low <= x1 + x2 <= high``, for which ISO 6336-1 method B gives
+#: q' (and within which q' stays positive for any tooth numbers and shifts of -1 to 2 each).
+PROFILE_SHIFT_SUM_RANGE = (-0.5, 2.0)
+
 # N/(mm·µm) times mm gives N/µm; times 1e6 gives N/m.
 _N_PER_UM_TO_N_PER_M = 1e6
 _MM_PER_M = 1e3
@@ -54,6 +58,10 @@ def theoretical_single_stiffness(z1, z2, x1=0.0, x2=0.0, helix_angle=0.0) -> flo
         c[0] + c[1] / zn1 + c[2] / zn2 + c[3] * x1 + c[4] * x1 / zn1
         + c[5] * x2 + c[6] * x2 / zn2 + c[7] * x1**2 + c[8] * x2**2
     )
+    if not q_prime > 0:
+        low, high = PROFILE_SHIFT_SUM_RANGE
+        raise ValueError(f"the flexibility q' = {q_prime:.6g} of teeth {z1}/{z2} with profile shifts {x1!r}/{x2!r} "
+                         f"is not positive: outside ISO 6336-1 method B ({low} <= x1 + x2 <= {high})")
     return 1.0 / q_prime
 
 

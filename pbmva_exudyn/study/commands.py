@@ -189,8 +189,7 @@ def sweep_table(data) -> tuple:
         ``(title, rows)``, the values as text (a failed point gives its error).
     """
     s = data["settings"]
-    (name,) = data.keys() - {"model", "settings"}
-    grid = data[name]["map"]
+    name, grid = _grid(data)
     title = (f"{data['model']} ({name}): steady-state sweep, {len(grid['speed_rpm']) * len(grid['torque_Nm'])} "
              f"points in {s['wall_time_s']:.1f} s on {s['workers']} worker(s)")
     rows = []
@@ -200,3 +199,27 @@ def sweep_table(data) -> tuple:
                     f"{p['contact_force_p2p_N'] / 1e3:.2f}" + (" (retried at twice the steps)" if p["retried"] else ""))
             rows.append((f"{speed:.0f} rpm, {torque:.0f} Nm: contact-force p2p [kN]", text))
     return title, rows
+
+
+def _grid(data) -> tuple:
+    """``(system name, its map)`` of a one-system sweep's data."""
+    (name,) = data.keys() - {"model", "settings"}
+    return name, data[name]["map"]
+
+
+def sweep_failure(data) -> str | None:
+    """The one-line failure of a sweep whose every point failed (``pbmva sweep`` then exits 1), else None.
+
+    Parameters
+    ----------
+    data : dict
+        What :func:`sweep_study` returns (one system).
+    """
+    _, grid = _grid(data)
+    points = [(speed, torque, p) for torque, row in zip(grid["torque_Nm"], grid["points"])
+              for speed, p in zip(grid["speed_rpm"], row)]
+    if not all(p["error"] for _, _, p in points):
+        return None
+    speed, torque, first = points[0]
+    which = "the only point" if len(points) == 1 else f"all {len(points)} points"
+    return f"{which} of the sweep failed; at {speed:.4g} rpm, {torque:.4g} Nm: {first['error']}"

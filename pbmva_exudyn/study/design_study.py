@@ -12,6 +12,9 @@
   resonance speed (paper Fig. 8);
 - ``evaluations.jsonl``: the evaluation log (``resume=True`` continues from it).
 
+While the study runs, ``out_dir/.pbmva.lock`` holds its pid: a second study on the same
+folder is refused (:func:`~pbmva_exudyn.files.folder_lock`).
+
 Example
 -------
 >>> from pbmva_exudyn.drivetrain.model_file import load_model
@@ -35,7 +38,7 @@ from ..drivetrain.gear_pair import resolve_meshes
 from ..drivetrain.modal import linear_modes
 from ..absorbers.optimization import DEFAULT_BUDGET, optimize, reduction
 from ..drivetrain.plots import plot_comparison
-from ..files import write_atomic, write_json
+from ..files import earlier_output, folder_lock, write_atomic, write_json
 from ..drivetrain.scenarios import nominal
 from ..drivetrain.settings import RPM
 
@@ -156,7 +159,7 @@ def run_design_study(model, orders=None, combinations="all", backend: str = "sci
                      workers=None, out_dir="optimize-out", resume: bool = False, seed: int = 0,
                      progress: bool = True, cost: str = "contact_force_p2p", speed_rpm: float | None = None,
                      torque_Nm: float | None = None, tolerance: float = 1e-3,
-                     hot_start: str = "influence") -> list:
+                     hot_start: str = "influence", overwrite: bool = True) -> list:
     """Design a PBMVA per order configuration and write the Table 3 files into ``out_dir``.
 
     Parameters
@@ -172,6 +175,7 @@ def run_design_study(model, orders=None, combinations="all", backend: str = "sci
     workers : int or concurrent.futures.Executor, optional
         Worker processes (default: the CPU count), or an executor.
     out_dir : str or Path
+        Held by a lock file while the study runs (:func:`~pbmva_exudyn.files.folder_lock`).
     resume : bool
         Continue from ``out_dir/evaluations.jsonl``.
     seed : int
@@ -181,6 +185,9 @@ def run_design_study(model, orders=None, combinations="all", backend: str = "sci
         Operating point other than the model's [rpm], [Nm].
     tolerance : float
     hot_start : {"influence", "fourier"}
+    overwrite : bool
+        Write over the files of an earlier study in ``out_dir``; False refuses an ``out_dir``
+        that is not empty unless ``resume`` (``pbmva optimize`` without ``--force``).
 
     Returns
     -------
@@ -197,12 +204,27 @@ def run_design_study(model, orders=None, combinations="all", backend: str = "sci
     ------
     ValueError
         For a bad option (named in the message), before anything is simulated.
+    FolderInUse
+        (an OSError) While another study holds ``out_dir``.
+    FileExistsError
+        For a non-empty ``out_dir`` without ``resume`` or ``overwrite``.
     """
     out = Path(out_dir)
     workers = (os.cpu_count() or 1) if workers is None else workers
-    result = optimize(model, orders, combinations, backend=backend, budget=budget, seed=seed, tolerance=tolerance,
-                      cost=cost, workers=workers, log_path=out / LOG_NAME, resume=resume, progress=progress,
-                      hot_start=hot_start, speed_rpm=speed_rpm, torque_Nm=torque_Nm)
+    with folder_lock(out):
+        earlier = earlier_output(out)
+        if earlier and not (resume or overwrite):
+            shown = ", ".join(earlier[:3]) + (", ..." if len(earlier) > 3 else "")
+            raise FileExistsError(f"{out} is not empty ({shown}): resume (--resume) continues the study in it, "
+                                  "overwrite (--force) starts afresh over it")
+        result = optimize(model, orders, combinations, backend=backend, budget=budget, seed=seed,
+                          tolerance=tolerance, cost=cost, workers=workers, log_path=out / LOG_NAME, resume=resume,
+                          progress=progress, hot_start=hot_start, speed_rpm=speed_rpm, torque_Nm=torque_Nm)
+        return _write_study(model, result, out, backend, cost, budget, seed, tolerance, hot_start, workers)
+
+
+def _write_study(model, result, out, backend, cost, budget, seed, tolerance, hot_start, workers) -> list:
+    """The files of a finished study (see :func:`run_design_study`); its table rows."""
     problem = result.problem
     toggled = dataclasses.replace(problem, include_rotor_inertia=not problem.include_rotor_inertia)
     rows = []

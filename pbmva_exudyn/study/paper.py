@@ -19,7 +19,8 @@ from pathlib import Path
 from ..version import __version__
 from ..drivetrain.model_file import load_model
 from .report import Report
-from ..files import write_atomic, write_json
+from ..analysis.sweeps import check_workers
+from ..files import folder_lock, write_atomic, write_json
 from .comparison_sections import SECTIONS as COMPARISON_SECTIONS
 from .sweep_sections import SECTIONS as SWEEP_SECTIONS
 from .table3 import section_table3
@@ -185,27 +186,51 @@ SECTIONS = [section_topology, section_stiffness, section_fig5_runup, section_nom
             *COMPARISON_SECTIONS, *SWEEP_SECTIONS]
 
 
-def reproduce(out, quick: bool = False, workers: int | None = None, progress: bool = True) -> Path:
+def reproduce(out, quick: bool = False, workers: int | None = None, progress: bool = True,
+              overwrite: bool = True) -> Path:
     """Run the whole study and write ``report.md`` and ``report.html`` into ``out``.
 
     Parameters
     ----------
     out : str or Path
-        Output folder (created).
+        Output folder (created); held by a lock file while the study runs
+        (:func:`~pbmva_exudyn.files.folder_lock`).
     quick : bool
         Reduced study: short budgets and coarse grids (a few minutes).
     workers : int, optional
         Worker processes for the optimization and sweeps (default: CPU count).
     progress : bool
         Progress bars on stderr.
+    overwrite : bool
+        Run again in a folder that holds the report of an earlier run; False refuses it
+        (``pbmva reproduce`` without ``--force``).
 
     Returns
     -------
     Path
         The report.md written.
+
+    Raises
+    ------
+    ValueError
+        For a bad worker count, before anything is written.
+    FolderInUse
+        (an OSError) While another run holds ``out``.
+    FileExistsError
+        For an earlier report in ``out`` without ``overwrite``.
     """
+    check_workers(workers)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    with folder_lock(out):
+        earlier = [name for name in ("report.md", "report.html") if (out / name).exists()]
+        if earlier and not overwrite:
+            raise FileExistsError(f"{out} holds the report of an earlier run ({earlier[0]}): overwrite (--force) "
+                                  "runs the study again over it")
+        return _run(out, quick, workers, progress)
+
+
+def _run(out: Path, quick: bool, workers, progress: bool) -> Path:
+    """The sections and the report of :func:`reproduce`."""
     started = time.perf_counter()
     report = Report("pbmva-exudyn: reproduction of the PBMVA paper" + (" (quick)" if quick else ""))
     ctx = StudyContext(out, quick, workers, progress, report,
