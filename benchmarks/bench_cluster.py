@@ -34,7 +34,7 @@ from pbmva_exudyn.absorbers.design_problem import DesignProblem, simulate
 from pbmva_exudyn.absorbers.map_design import map_problem
 from pbmva_exudyn.absorbers.optimization import optimize
 from pbmva_exudyn.cluster import dask_client, dask_executor
-from pbmva_exudyn.drivetrain.model_file import load_model
+from pbmva_exudyn.drivetrain.files.model_file import load_model
 
 
 @contextlib.contextmanager

@@ -28,9 +28,9 @@ import numpy as np
 
 from pbmva_exudyn.analysis import sweeps
 from pbmva_exudyn.absorbers.designs import PbmvaDesign
-from pbmva_exudyn.drivetrain.model_file import load_model
+from pbmva_exudyn.drivetrain.files.model_file import load_model
 from pbmva_exudyn.analysis.runup import runup_analysis
-from pbmva_exudyn.drivetrain.settings import RunupSettings
+from pbmva_exudyn.drivetrain.description.settings import RunupSettings
 from pbmva_exudyn.study.comparison_setup import FULL
 from pbmva_exudyn.absorbers.systems import named_systems
 

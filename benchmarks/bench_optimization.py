@@ -18,7 +18,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 from pbmva_exudyn.study.design_study import PAPER_TABLE3
 from pbmva_exudyn.absorbers.design_problem import DesignProblem, simulate
-from pbmva_exudyn.drivetrain.model_file import load_model
+from pbmva_exudyn.drivetrain.files.model_file import load_model
 from pbmva_exudyn.absorbers.optimization import DEFAULT_BUDGET, optimize
 
 _DESIGNS = [((25,), (600.0 + 10.0 * i,), (-1.8,)) for i in range(24)]

@@ -27,11 +27,11 @@ import time
 from pathlib import Path
 
 import pbmva_exudyn as pv
-from pbmva_exudyn.drivetrain.lateral_model import sixdof_modes
-from pbmva_exudyn.drivetrain.periodic_start import periodic_start
-from pbmva_exudyn.drivetrain.rigid_builder import build_level
-from pbmva_exudyn.drivetrain.scenarios import MODE_CUTOFF, choose_step, nominal, nominal_drivetrain
-from pbmva_exudyn.drivetrain.settings import SolverSettings
+from pbmva_exudyn.drivetrain.plant.lateral_model import sixdof_modes
+from pbmva_exudyn.drivetrain.solve.periodic_start import periodic_start
+from pbmva_exudyn.drivetrain.build.rigid_builder import build_level
+from pbmva_exudyn.drivetrain.solve.scenarios import MODE_CUTOFF, choose_step, nominal, nominal_drivetrain
+from pbmva_exudyn.drivetrain.description.settings import SolverSettings
 from pbmva_exudyn.study.design_study import run_design_study
 
 from bench_simulator import _cpu  # noqa: E402  (the benchmarks folder is the script's own)

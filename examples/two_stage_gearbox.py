@@ -11,13 +11,13 @@ Run: python examples/two_stage_gearbox.py [output folder]
 import sys
 from pathlib import Path
 
-from pbmva_exudyn.drivetrain import components as c
-from pbmva_exudyn.drivetrain.mesh_resolution import resolve_meshes
+from pbmva_exudyn.drivetrain.description import components as c
+from pbmva_exudyn.drivetrain.plant.mesh_resolution import resolve_meshes
 from pbmva_exudyn.gears.geometry import GearGeometry
-from pbmva_exudyn.drivetrain.modal import linear_modes
-from pbmva_exudyn.drivetrain.plots import plot_time_series
-from pbmva_exudyn.drivetrain.scenarios import nominal
-from pbmva_exudyn.drivetrain.settings import RPM, ControllerSettings, OperatingPoint
+from pbmva_exudyn.drivetrain.plant.modal import linear_modes
+from pbmva_exudyn.drivetrain.results.plots import plot_time_series
+from pbmva_exudyn.drivetrain.solve.scenarios import nominal
+from pbmva_exudyn.drivetrain.description.settings import RPM, ControllerSettings, OperatingPoint
 
 
 def gear(name, shaft, teeth, module):

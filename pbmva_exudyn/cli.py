@@ -138,7 +138,7 @@ def main(argv=None) -> int:
 def _run(args) -> int:
     """The command of parsed ``args``, its failures as one line and an exit status."""
     from .analysis.sweeps import failure_text
-    from .drivetrain.builder import SolverError
+    from .drivetrain.build.builder import SolverError
 
     try:
         _check_before_run(args)

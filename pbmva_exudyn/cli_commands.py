@@ -35,7 +35,7 @@ def _wrote(*paths):
 
 
 def _load(args):
-    from .drivetrain.model_file import load_model
+    from .drivetrain.files.model_file import load_model
 
     model = load_model(args.model)
     logger.debug("model %s from %s", model.name, model.path)
@@ -43,7 +43,7 @@ def _load(args):
 
 
 def _operating_point(model, args):
-    from .drivetrain.settings import RPM
+    from .drivetrain.description.settings import RPM
 
     op = model.operating_point
     if getattr(args, "speed", None) is not None:
@@ -54,7 +54,7 @@ def _operating_point(model, args):
 
 
 def _solver(args):
-    from .drivetrain.settings import SolverSettings
+    from .drivetrain.description.settings import SolverSettings
 
     defaults = SolverSettings()
     return SolverSettings(step=getattr(args, "step", None), formulation=getattr(args, "formulation", "symbolic"),
@@ -65,8 +65,8 @@ def _solver(args):
 
 def _dofs(args, model, plant) -> int:
     """The kinematic level of --dofs or the model file, checked on ``plant`` (one line naming the file)."""
-    from .drivetrain.components import DrivetrainError
-    from .drivetrain.lateral_model import check_sixdof
+    from .drivetrain.description.components import DrivetrainError
+    from .drivetrain.plant.lateral_model import check_sixdof
 
     dofs = getattr(args, "dofs", None) or model.dofs
     if dofs == 6:
@@ -82,7 +82,7 @@ def _plant_with_absorber(model, args):
     plant = model.drivetrain
     if getattr(args, "absorber", None):
         from .absorbers.designs import load_absorber
-        from .drivetrain.components import DrivetrainError
+        from .drivetrain.description.components import DrivetrainError
 
         try:
             plant = plant.replace(add=load_absorber(args.absorber, model))
@@ -107,8 +107,8 @@ def _print_table(title, rows):
 
 def cmd_stiffness(args):
     """Mesh stiffness of every mesh of a model (ISO 6336-1 average, Cai-Hayashi K_m)."""
-    from .drivetrain.mesh_resolution import resolve_meshes
-    from .drivetrain.plots import plot_mesh_stiffness, save_figure
+    from .drivetrain.plant.mesh_resolution import resolve_meshes
+    from .drivetrain.results.plots import plot_mesh_stiffness, save_figure
     from .files import write_json
 
     model = _load(args)
@@ -130,7 +130,7 @@ def cmd_stiffness(args):
 
 
 def _write_result(result, args):
-    from .drivetrain.plots import save_figure
+    from .drivetrain.results.plots import save_figure
     from .files import write_json
 
     summary = result.summary()
@@ -147,7 +147,7 @@ def _write_result(result, args):
 
 def cmd_simulate(args):
     """One scenario run of a model, with an optional absorber."""
-    from .drivetrain import scenarios
+    from .drivetrain.solve import scenarios
 
     model = _load(args)
     op = _operating_point(model, args)
@@ -279,7 +279,7 @@ def cmd_reproduce(args):
 
 def cmd_draw(args):
     """Draw the drivetrain graph of a model: shafts, gears, meshes, springs, absorbers, drive and load."""
-    from .drivetrain.topology import plot_topology
+    from .drivetrain.results.topology import plot_topology
 
     model = _load(args)
     plot_topology(_plant_with_absorber(model, args), path=args.plot, operating_point=model.operating_point)
@@ -291,7 +291,7 @@ def cmd_draw(args):
 def cmd_modes(args):
     """Linear modes of a model (meshes at K_ave): natural frequency, damping ratio, and the shafts and
     elements each mode moves and strains, by their shares of its kinetic and strain energy."""
-    from .drivetrain.mode_table import mode_table
+    from .drivetrain.plant.mode_table import mode_table
     from .files import write_json
 
     model = _load(args)
@@ -302,7 +302,7 @@ def cmd_modes(args):
             raise InputError(f"--grounded {shaft!r}: not a shaft of {model.name!r} (shafts: {', '.join(plant.shafts)})")
     dofs = _dofs(args, model, plant)
     if dofs == 6:
-        from .drivetrain.lateral_model import format_table, sixdof_mode_table, table_json
+        from .drivetrain.plant.lateral_model import format_table, sixdof_mode_table, table_json
 
         table = sixdof_mode_table(plant, grounded)
         text, data = format_table(table), table_json(table)
@@ -321,7 +321,7 @@ def cmd_modes(args):
 
 def cmd_models(args):
     """List the model files shipped with the package."""
-    from .drivetrain.model_file import shipped_models
+    from .drivetrain.files.model_file import shipped_models
 
     for name in shipped_models():
         print(name)

@@ -75,8 +75,8 @@ def workers_arg(q, help_text):
 
 def step_help():
     """--step's help: the default rule of ``choose_step``, with the numbers it uses."""
-    from .drivetrain.scenarios import MODE_CUTOFF
-    from .drivetrain.settings import SolverSettings
+    from .drivetrain.solve.scenarios import MODE_CUTOFF
+    from .drivetrain.description.settings import SolverSettings
 
     s = SolverSettings()
     return (f"fixed time step [s]. Default: {s.steps_per_period} steps per period of mesh harmonic "
@@ -98,7 +98,7 @@ def verbosity_args(parser, default):
 
 def build_parser(commands: dict) -> Parser:
     """The ``pbmva`` argument parser; ``commands`` maps each command name to its function."""
-    from .drivetrain.settings import SolverSettings
+    from .drivetrain.description.settings import SolverSettings
 
     solver_defaults = SolverSettings()
     p = Parser(prog="pbmva", description="Gearbox torsional dynamics with time-varying mesh stiffness on EXUDYN, "

@@ -1,6 +1,6 @@
 """The header of saved results: kind, file-format version and package versions.
 
-Every saved result (a :class:`~pbmva_exudyn.drivetrain.results.Result`, a sweep, a run-up
+Every saved result (a :class:`~pbmva_exudyn.drivetrain.results.results.Result`, a sweep, a run-up
 analysis, a design table) is one JSON document ``{"header": {...}, KIND: payload}``; in a
 Result's NPZ the same document is the 0-d string array ``header``. The header names the kind,
 the :data:`FORMAT_VERSION` it was written in and the versions of pbmva-exudyn, exudyn, numpy

@@ -1,6 +1,6 @@
 """Regression tests on saved results, for pytest: :func:`assert_matches`.
 
-Save a result once (:meth:`~pbmva_exudyn.drivetrain.results.Result.save`,
+Save a result once (:meth:`~pbmva_exudyn.drivetrain.results.results.Result.save`,
 :func:`~pbmva_exudyn.analysis.analysis_files.save_sweep`,
 :func:`~pbmva_exudyn.analysis.analysis_files.save_runup`,
 :func:`~pbmva_exudyn.study.table_files.save_table`), keep the file with the tests, and compare

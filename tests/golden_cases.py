@@ -8,9 +8,9 @@ from pbmva_exudyn.absorbers.optimization import optimize
 from pbmva_exudyn.analysis.analysis_files import orders_only, save_runup, save_sweep
 from pbmva_exudyn.analysis.runup import runup_analysis
 from pbmva_exudyn.analysis.sweeps import sweep_systems
-from pbmva_exudyn.drivetrain.model_file import load_model
-from pbmva_exudyn.drivetrain.scenarios import nominal
-from pbmva_exudyn.drivetrain.settings import RPM, RunupSettings
+from pbmva_exudyn.drivetrain.files.model_file import load_model
+from pbmva_exudyn.drivetrain.solve.scenarios import nominal
+from pbmva_exudyn.drivetrain.description.settings import RPM, RunupSettings
 from pbmva_exudyn.study.table_files import save_table
 
 REFERENCE = Path(__file__).parent / "reference"

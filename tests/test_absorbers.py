@@ -5,11 +5,11 @@ import json
 
 import pytest
 
-from pbmva_exudyn.drivetrain import components as c
+from pbmva_exudyn.drivetrain.description import components as c
 from pbmva_exudyn.absorbers.designs import (AbsorberFileError, PbmvaDesign, TmdDesign, load_absorber, read_absorber,
                                     save_absorber, tmd_for_model, tmd_summary, tmd_tuning)
 from pbmva_exudyn.absorbers.magnetic_spring import energy_swing, rotor_inertia, spring_stiffness
-from pbmva_exudyn.drivetrain.model_file import load_model
+from pbmva_exudyn.drivetrain.files.model_file import load_model
 
 
 @pytest.fixture(scope="module")

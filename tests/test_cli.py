@@ -13,7 +13,7 @@ import pytest
 from pbmva_exudyn.absorbers.designs import PbmvaDesign, save_absorber
 from pbmva_exudyn.cli import COMMANDS, main
 from pbmva_exudyn.cli_parser import build_parser
-from pbmva_exudyn.drivetrain.model_file import shipped_models
+from pbmva_exudyn.drivetrain.files.model_file import shipped_models
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 

@@ -17,8 +17,8 @@ from pbmva_exudyn.absorbers.optimization import _progress_bar
 from pbmva_exudyn.cli import COMMANDS, main
 from pbmva_exudyn.cli_commands import _progress
 from pbmva_exudyn.cli_parser import build_parser
-from pbmva_exudyn.drivetrain.results import Result
-from pbmva_exudyn.drivetrain.settings import SolverSettings
+from pbmva_exudyn.drivetrain.results.results import Result
+from pbmva_exudyn.drivetrain.description.settings import SolverSettings
 from pbmva_exudyn.study import paper
 
 

@@ -25,8 +25,8 @@ from pbmva_exudyn.absorbers.designs import PbmvaDesign  # noqa: E402
 from pbmva_exudyn.absorbers.evaluation_log import read_log, record_key  # noqa: E402
 from pbmva_exudyn import parallel  # noqa: E402
 from pbmva_exudyn.analysis.comparison import compare_systems  # noqa: E402
-from pbmva_exudyn.drivetrain.model_file import load_model  # noqa: E402
-from pbmva_exudyn.drivetrain.settings import RPM, RunupSettings  # noqa: E402
+from pbmva_exudyn.drivetrain.files.model_file import load_model  # noqa: E402
+from pbmva_exudyn.drivetrain.description.settings import RPM, RunupSettings  # noqa: E402
 from pbmva_exudyn.study.design_study import LOG_NAME, run_design_study  # noqa: E402
 
 TIMINGS = {"wall_time_s", "simulation_time_s", "solve_time_s", "workers"}
@@ -267,7 +267,7 @@ def test_process_kind_leaves_the_pool_to_the_study():
 SCRIPT = """
 import sys
 from pbmva_exudyn.cluster import executor
-from pbmva_exudyn.drivetrain.model_file import load_model
+from pbmva_exudyn.drivetrain.files.model_file import load_model
 from pbmva_exudyn.study.design_study import run_design_study
 
 if __name__ == "__main__":

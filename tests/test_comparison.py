@@ -14,10 +14,10 @@ from pbmva_exudyn.study import comparison_sections as study_comparison
 from pbmva_exudyn.study import sweep_sections
 from pbmva_exudyn.absorbers.designs import PbmvaDesign
 from pbmva_exudyn.cli import main
-from pbmva_exudyn.drivetrain.model_file import load_model
+from pbmva_exudyn.drivetrain.files.model_file import load_model
 from pbmva_exudyn.study.report import Report
 from pbmva_exudyn.files import write_json
-from pbmva_exudyn.drivetrain.settings import RPM, RunupSettings
+from pbmva_exudyn.drivetrain.description.settings import RPM, RunupSettings
 from pbmva_exudyn.study.paper import StudyContext
 from pbmva_exudyn.absorbers.systems import SYSTEM_NAMES, ActiveSettings, named_systems
 

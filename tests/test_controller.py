@@ -29,10 +29,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pbmva_exudyn.drivetrain import components as c
-from pbmva_exudyn.drivetrain.model_file import load_model
-from pbmva_exudyn.drivetrain.scenarios import nominal_drivetrain, runup
-from pbmva_exudyn.drivetrain.settings import RPM, ControllerSettings, RunupSettings
+from pbmva_exudyn.drivetrain.description import components as c
+from pbmva_exudyn.drivetrain.files.model_file import load_model
+from pbmva_exudyn.drivetrain.solve.scenarios import nominal_drivetrain, runup
+from pbmva_exudyn.drivetrain.description.settings import RPM, ControllerSettings, RunupSettings
 
 MODEL = load_model(Path(__file__).parent.parent / "models" / "wind_turbine.toml")
 J_SYS = 1.0242 + 97.84 * (25 / 120) ** 2

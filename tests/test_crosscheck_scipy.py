@@ -37,12 +37,12 @@ from typing import NamedTuple
 import numpy as np
 import pytest
 
-from pbmva_exudyn.drivetrain import components as c
-from pbmva_exudyn.drivetrain.model_file import load_model
-from pbmva_exudyn.drivetrain.results import Result
-from pbmva_exudyn.drivetrain.statics import static_state
-from pbmva_exudyn.drivetrain.scenarios import nominal, runup
-from pbmva_exudyn.drivetrain.settings import RPM, RunupSettings, SolverSettings
+from pbmva_exudyn.drivetrain.description import components as c
+from pbmva_exudyn.drivetrain.files.model_file import load_model
+from pbmva_exudyn.drivetrain.results.results import Result
+from pbmva_exudyn.drivetrain.plant.statics import static_state
+from pbmva_exudyn.drivetrain.solve.scenarios import nominal, runup
+from pbmva_exudyn.drivetrain.description.settings import RPM, RunupSettings, SolverSettings
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from scipy_model import (  # noqa: E402

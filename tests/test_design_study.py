@@ -5,13 +5,13 @@ import json
 
 import pytest
 
-from pbmva_exudyn.drivetrain.settings import SolverSettings
+from pbmva_exudyn.drivetrain.description.settings import SolverSettings
 
 from pbmva_exudyn.absorbers.designs import load_absorber, read_absorber
 from pbmva_exudyn.study.design_study import PAPER_TABLE3, resonance_speed_rpm, run_design_study
 from pbmva_exudyn.absorbers.magnetic_spring import rotor_inertia
-from pbmva_exudyn.drivetrain.model_file import load_model
-from pbmva_exudyn.drivetrain.scenarios import nominal
+from pbmva_exudyn.drivetrain.files.model_file import load_model
+from pbmva_exudyn.drivetrain.solve.scenarios import nominal
 
 ROW_KEYS = {"orders", "amplitudes_Nm", "phases_rad", "rotor_inertias_kg_m2", "reduction_percent", "evaluations",
             "wall_time_s", "cost_N", "hot_start_reduction_percent", "fourier_start_reduction_percent",

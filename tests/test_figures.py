@@ -16,9 +16,10 @@ from matplotlib.collections import QuadMesh  # noqa: E402
 from pbmva_exudyn.analysis import figures as cplots  # noqa: E402
 from pbmva_exudyn.analysis.runup import analyse_runup, run_runup  # noqa: E402
 from pbmva_exudyn.analysis.sweeps import Sweep  # noqa: E402
-from pbmva_exudyn.drivetrain import plots, scenarios  # noqa: E402
-from pbmva_exudyn.drivetrain.model_file import load_model  # noqa: E402
-from pbmva_exudyn.drivetrain.modal import linear_modes  # noqa: E402
+from pbmva_exudyn.drivetrain.results import plots  # noqa: E402
+from pbmva_exudyn.drivetrain.solve import scenarios  # noqa: E402
+from pbmva_exudyn.drivetrain.files.model_file import load_model  # noqa: E402
+from pbmva_exudyn.drivetrain.plant.modal import linear_modes  # noqa: E402
 from pbmva_exudyn.study.report import Report, anchor  # noqa: E402
 
 SYSTEMS = ("original", "pbmva", "pbmva_active", "tmd", "tmd_paper")

@@ -20,8 +20,8 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from pbmva_exudyn.cli import main
-from pbmva_exudyn.drivetrain.mesh_resolution import resolve_meshes
-from pbmva_exudyn.drivetrain.model_file import SCHEMA, ModelFileError, Range, parse_model
+from pbmva_exudyn.drivetrain.plant.mesh_resolution import resolve_meshes
+from pbmva_exudyn.drivetrain.files.model_file import SCHEMA, ModelFileError, Range, parse_model
 
 MODELS = Path(__file__).parent.parent / "models"
 TEXTS = {name: (MODELS / f"{name}.toml").read_text() for name in ("wind_turbine", "reference_gear_pair")}

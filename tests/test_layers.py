@@ -9,7 +9,12 @@ LAYERS = [
     ("pbmva_exudyn.version", "pbmva_exudyn.files", "pbmva_exudyn.parallel",
      "pbmva_exudyn.file_format", "pbmva_exudyn.cluster"),  # versions, files, executors, file headers, dask
     ("pbmva_exudyn.gears", "pbmva_exudyn.signals"),  # gear numbers, angle-domain signal processing
-    ("pbmva_exudyn.drivetrain",),  # description, resolution, builder, scenarios, results
+    ("pbmva_exudyn.drivetrain.description",),  # what the user describes
+    ("pbmva_exudyn.drivetrain.plant",),  # resolved numbers, statics, linear modes
+    ("pbmva_exudyn.drivetrain.build", "pbmva_exudyn.drivetrain.files"),  # the exudyn system; model and result files
+    ("pbmva_exudyn.drivetrain.results",),  # the result object, metrics, plots, topology
+    ("pbmva_exudyn.drivetrain.solve",),  # scenarios, start state, window, step check
+    ("pbmva_exudyn.drivetrain",),  # the layer's docstring
     ("pbmva_exudyn.absorbers",),  # PBMVA and TMD design, the named systems
     ("pbmva_exudyn.analysis",),  # sweeps, run-ups, comparisons and their figures
     ("pbmva_exudyn.study", "pbmva_exudyn.testing"),  # the paper study, design study, commands' studies, report, checks
@@ -81,3 +86,9 @@ def test_the_imports_form_no_circle():
     for module in GRAPH:
         if module not in state:
             visit(module, [module])
+
+
+def test_no_folder_holds_more_than_15_modules():
+    crowded = {str(d.relative_to(ROOT.parent)): n for d in [ROOT, *ROOT.rglob("*/")] if d.name != "__pycache__"
+               if (n := len([p for p in d.glob("*.py") if p.name != "__init__.py"])) > 15}
+    assert not crowded, crowded

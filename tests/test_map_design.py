@@ -23,7 +23,7 @@ from pbmva_exudyn.absorbers.load_spectrum import (LoadSpectrum, check_grid, chec
 from pbmva_exudyn.absorbers.map_design import design_schedule, map_cost, map_problem, point_tasks
 from pbmva_exudyn.absorbers.optimization import optimize
 from pbmva_exudyn.absorbers.scheduled import ScheduledPbmva
-from pbmva_exudyn.drivetrain.model_file import load_model
+from pbmva_exudyn.drivetrain.files.model_file import load_model
 from pbmva_exudyn.parallel import make_executor
 from pbmva_exudyn.study.map_study import LOAD_SPECTRUM
 

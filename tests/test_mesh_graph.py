@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pbmva_exudyn.drivetrain.plant import resolve
+from pbmva_exudyn.drivetrain.plant.plant import resolve
 
 EXAMPLE = runpy.run_path(str(Path(__file__).resolve().parents[1] / "examples" / "two_stage_gearbox.py"))
 PLANT = resolve(EXAMPLE["two_stage_gearbox"]())

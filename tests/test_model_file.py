@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from pbmva_exudyn.drivetrain import components as c
+from pbmva_exudyn.drivetrain.description import components as c
 from pbmva_exudyn.cli import main
-from pbmva_exudyn.drivetrain.model_file import ModelFileError, load_model, parse_model, shipped_models
-from pbmva_exudyn.drivetrain.model_schema import SCHEMA, Range
+from pbmva_exudyn.drivetrain.files.model_file import ModelFileError, load_model, parse_model, shipped_models
+from pbmva_exudyn.drivetrain.files.model_schema import SCHEMA, Range
 
 MODELS = Path(__file__).parent.parent / "models"
 WIND = (MODELS / "wind_turbine.toml").read_text()

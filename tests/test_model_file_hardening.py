@@ -14,8 +14,8 @@ import pytest
 
 from pbmva_exudyn.absorbers.designs import AbsorberFileError, absorber_from_dict, read_absorber
 from pbmva_exudyn.cli import main
-from pbmva_exudyn.drivetrain import components as c
-from pbmva_exudyn.drivetrain.model_file import MAX_FILE_BYTES, MISSING, ModelFileError, parse_model
+from pbmva_exudyn.drivetrain.description import components as c
+from pbmva_exudyn.drivetrain.files.model_file import MAX_FILE_BYTES, MISSING, ModelFileError, parse_model
 from pbmva_exudyn.gears import geometry, iso6336
 from pbmva_exudyn.gears.geometry import GearGeometry
 from test_model_file import MODELS, WIND, _edit, assert_refused
@@ -295,7 +295,7 @@ def test_input_errors_cross_process_pools_whole():
 
 
 def test_solver_failures_cross_process_pools_whole():
-    from pbmva_exudyn.drivetrain.builder import SolverError
+    from pbmva_exudyn.drivetrain.build.builder import SolverError
 
     error = SolverError(0.125, "the Newton iteration diverged")
     copy = pickle.loads(pickle.dumps(error))

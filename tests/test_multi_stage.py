@@ -9,12 +9,12 @@ import sys
 import numpy as np
 import pytest
 
-from pbmva_exudyn.drivetrain import components as c
-from pbmva_exudyn.drivetrain.mode_table import mode_table
-from pbmva_exudyn.drivetrain.model_file import load_model
-from pbmva_exudyn.drivetrain.plant import resolve
-from pbmva_exudyn.drivetrain.scenarios import nominal
-from pbmva_exudyn.drivetrain.settings import SolverSettings
+from pbmva_exudyn.drivetrain.description import components as c
+from pbmva_exudyn.drivetrain.plant.mode_table import mode_table
+from pbmva_exudyn.drivetrain.files.model_file import load_model
+from pbmva_exudyn.drivetrain.plant.plant import resolve
+from pbmva_exudyn.drivetrain.solve.scenarios import nominal
+from pbmva_exudyn.drivetrain.description.settings import SolverSettings
 from pbmva_exudyn.study.helical_study import helical_variant
 
 TWO_STAGE = """
@@ -271,7 +271,7 @@ def test_damped_partners_follow_the_mode_shapes_not_the_frequency_order():
 
 
 def test_a_waterfall_marks_the_modes_its_first_order_meets(model_file):
-    from pbmva_exudyn.drivetrain.settings import RPM
+    from pbmva_exudyn.drivetrain.description.settings import RPM
     from pbmva_exudyn.study.commands import waterfall_modes
 
     pair = load_model("wind_turbine").drivetrain

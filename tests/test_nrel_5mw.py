@@ -13,12 +13,12 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from pbmva_exudyn.drivetrain import components as c
-from pbmva_exudyn.drivetrain.mode_table import mode_table
-from pbmva_exudyn.drivetrain.model_file import load_model
-from pbmva_exudyn.drivetrain.plant import resolve
-from pbmva_exudyn.drivetrain.scenarios import nominal, nominal_drivetrain
-from pbmva_exudyn.drivetrain.statics import static_state
+from pbmva_exudyn.drivetrain.description import components as c
+from pbmva_exudyn.drivetrain.plant.mode_table import mode_table
+from pbmva_exudyn.drivetrain.files.model_file import load_model
+from pbmva_exudyn.drivetrain.plant.plant import resolve
+from pbmva_exudyn.drivetrain.solve.scenarios import nominal, nominal_drivetrain
+from pbmva_exudyn.drivetrain.plant.statics import static_state
 from pbmva_exudyn.gears.internal import ring_tip_radius
 from pbmva_exudyn.study.nrel_study import KISSSOFT  # mesh -> c', c_gamma_alpha [N/(mm um)], eps_alpha as printed
 

@@ -17,7 +17,7 @@ from pbmva_exudyn.study.design_study import PAPER_TABLE3
 from pbmva_exudyn.absorbers.design_problem import DesignProblem, simulate
 from pbmva_exudyn.absorbers.evaluation_log import read_log, record_key
 from pbmva_exudyn.absorbers.hot_start import hot_start
-from pbmva_exudyn.drivetrain.model_file import load_model
+from pbmva_exudyn.drivetrain.files.model_file import load_model
 from pbmva_exudyn.absorbers.design_options import OptionError, configurations
 from pbmva_exudyn.absorbers.optimization import DEFAULT_BUDGET, optimize
 from pbmva_exudyn.study.table3 import PAPER_DESIGNS

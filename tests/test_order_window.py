@@ -5,7 +5,7 @@ from fractions import Fraction
 import pytest
 from hypothesis import given, strategies as st
 
-from pbmva_exudyn.drivetrain.order_window import OrderWindowError, as_ratio, whole_revolutions
+from pbmva_exudyn.drivetrain.solve.order_window import OrderWindowError, as_ratio, whole_revolutions
 
 
 def test_two_stage_orders_need_three_input_revolutions():

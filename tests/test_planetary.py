@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from pbmva_exudyn.drivetrain import components as c
-from pbmva_exudyn.drivetrain.modal import linear_modes
-from pbmva_exudyn.drivetrain.plant import resolve
-from pbmva_exudyn.drivetrain.planetary import sun_ring_phase
-from pbmva_exudyn.drivetrain.scenarios import nominal
-from pbmva_exudyn.drivetrain.settings import RPM, ControllerSettings, OperatingPoint
-from pbmva_exudyn.drivetrain.statics import static_state
+from pbmva_exudyn.drivetrain.description import components as c
+from pbmva_exudyn.drivetrain.plant.modal import linear_modes
+from pbmva_exudyn.drivetrain.plant.plant import resolve
+from pbmva_exudyn.drivetrain.description.planetary import sun_ring_phase
+from pbmva_exudyn.drivetrain.solve.scenarios import nominal
+from pbmva_exudyn.drivetrain.description.settings import RPM, ControllerSettings, OperatingPoint
+from pbmva_exudyn.drivetrain.plant.statics import static_state
 from pbmva_exudyn.gears import internal
 from pbmva_exudyn.gears.geometry import GearGeometry
 

@@ -12,8 +12,8 @@ import pbmva_exudyn as pv
 from pbmva_exudyn.analysis.analysis_files import load_runup, load_sweep, orders_only, save_runup, save_sweep
 from pbmva_exudyn.analysis.runup import runup_analysis
 from pbmva_exudyn.analysis.sweeps import Sweep
-from pbmva_exudyn.drivetrain import components as c
-from pbmva_exudyn.drivetrain.result_files import (decode_description, drivetrain_hash, encode_description,
+from pbmva_exudyn.drivetrain.description import components as c
+from pbmva_exudyn.drivetrain.files.result_files import (decode_description, drivetrain_hash, encode_description,
                                                   read_result_document)
 from pbmva_exudyn.file_format import FORMAT_VERSION
 from pbmva_exudyn.files import write_json

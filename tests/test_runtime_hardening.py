@@ -17,9 +17,9 @@ from pbmva_exudyn.absorbers.evaluation_log import EvaluationLog, read_log, recor
 from pbmva_exudyn.absorbers.optimization import optimize
 from pbmva_exudyn.analysis.sweeps import failure_text
 from pbmva_exudyn.cli import main
-from pbmva_exudyn.drivetrain import scenarios
-from pbmva_exudyn.drivetrain.builder import SolverError
-from pbmva_exudyn.drivetrain.model_file import load_model
+from pbmva_exudyn.drivetrain.solve import scenarios
+from pbmva_exudyn.drivetrain.build.builder import SolverError
+from pbmva_exudyn.drivetrain.files.model_file import load_model
 from pbmva_exudyn.files import LOCK_NAME, FolderInUse, JsonLines, folder_lock, write_atomic
 from pbmva_exudyn.study import paper
 from pbmva_exudyn.study.design_study import run_design_study

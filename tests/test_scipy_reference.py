@@ -19,10 +19,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from pbmva_exudyn.drivetrain import components as c
-from pbmva_exudyn.drivetrain.mesh_resolution import resolve_meshes
+from pbmva_exudyn.drivetrain.description import components as c
+from pbmva_exudyn.drivetrain.plant.mesh_resolution import resolve_meshes
 from pbmva_exudyn.gears.iso6336 import theoretical_single_stiffness as package_single_stiffness
-from pbmva_exudyn.drivetrain.model_file import load_model
+from pbmva_exudyn.drivetrain.files.model_file import load_model
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from scipy_model import (  # noqa: E402

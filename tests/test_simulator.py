@@ -9,15 +9,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pbmva_exudyn.drivetrain import components as c
-from pbmva_exudyn.drivetrain.builder import InitialState, SolverError, build
+from pbmva_exudyn.drivetrain.description import components as c
+from pbmva_exudyn.drivetrain.build.builder import SolverError, build
+from pbmva_exudyn.drivetrain.plant.statics import InitialState
 from pbmva_exudyn.cli import main
-from pbmva_exudyn.drivetrain.mesh_resolution import resolve_meshes
+from pbmva_exudyn.drivetrain.plant.mesh_resolution import resolve_meshes
 from pbmva_exudyn.gears.geometry import GearGeometry
-from pbmva_exudyn.drivetrain.modal import linear_modes
-from pbmva_exudyn.drivetrain.model_file import load_model
-from pbmva_exudyn.drivetrain.scenarios import ScenarioError, nominal, runup
-from pbmva_exudyn.drivetrain.settings import RPM, OperatingPoint, RunupSettings, SolverSettings
+from pbmva_exudyn.drivetrain.plant.modal import linear_modes
+from pbmva_exudyn.drivetrain.files.model_file import load_model
+from pbmva_exudyn.drivetrain.solve.scenarios import ScenarioError, nominal, runup
+from pbmva_exudyn.drivetrain.description.settings import RPM, OperatingPoint, RunupSettings, SolverSettings
 
 MODEL = load_model(Path(__file__).parent.parent / "models" / "wind_turbine.toml")
 PLANT, OP, CTRL = MODEL.drivetrain, MODEL.operating_point, MODEL.controller
@@ -197,9 +198,9 @@ def test_solver_failure_reports_time_and_cause(capsys, monkeypatch, method, caus
     assert cause in err.value.cause
     def failing(*args, **kwargs):
         raise err.value
-    import pbmva_exudyn.drivetrain.scenarios
+    import pbmva_exudyn.drivetrain.solve.scenarios
 
-    monkeypatch.setattr(pbmva_exudyn.drivetrain.scenarios, "nominal", failing)
+    monkeypatch.setattr(pbmva_exudyn.drivetrain.solve.scenarios, "nominal", failing)
     assert main(["simulate", "wind_turbine"]) == 1
     captured = capsys.readouterr()
     assert "solver failure" in captured.err and "t =" in captured.err

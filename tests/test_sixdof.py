@@ -15,16 +15,16 @@ import pytest
 import scipy.linalg
 
 from pbmva_exudyn.absorbers import magnetic_spring as ms
-from pbmva_exudyn.drivetrain import components as c
-from pbmva_exudyn.drivetrain.absorber_elements import MAGNET_ENERGY_DENSITY
-from pbmva_exudyn.drivetrain.mesh_resolution import resolve_meshes
-from pbmva_exudyn.drivetrain.lateral_model import lateral_model, sixdof_linear_model, sixdof_modes
-from pbmva_exudyn.drivetrain.modal import linear_modes
-from pbmva_exudyn.drivetrain.model_file import ModelFileError, load_model, parse_model
-from pbmva_exudyn.drivetrain.rigid_builder import SixDofSystem, build_level
-from pbmva_exudyn.drivetrain.builder import InitialState
-from pbmva_exudyn.drivetrain.scenarios import nominal
-from pbmva_exudyn.drivetrain.settings import SolverSettings
+from pbmva_exudyn.drivetrain.description import components as c
+from pbmva_exudyn.drivetrain.description.absorber_elements import MAGNET_ENERGY_DENSITY
+from pbmva_exudyn.drivetrain.plant.mesh_resolution import resolve_meshes
+from pbmva_exudyn.drivetrain.plant.lateral_model import lateral_model, sixdof_linear_model, sixdof_modes
+from pbmva_exudyn.drivetrain.plant.modal import linear_modes
+from pbmva_exudyn.drivetrain.files.model_file import ModelFileError, load_model, parse_model
+from pbmva_exudyn.drivetrain.build.rigid_builder import SixDofSystem, build_level
+from pbmva_exudyn.drivetrain.plant.statics import InitialState
+from pbmva_exudyn.drivetrain.solve.scenarios import nominal
+from pbmva_exudyn.drivetrain.description.settings import SolverSettings
 
 MODEL = "models/wind_turbine_bearings.toml"
 SIXDOF = SolverSettings(dofs=6)
@@ -398,7 +398,7 @@ def test_two_stage_at_six_dof_is_torsional_on_rigid_bearings():
 def test_a_saved_six_dof_result_loads_with_its_metrics(tmp_path, model):
     """Result.save / Result.load of a 6-DOF run: the meshes span their lateral approach again, the
     bearing forces come back, and every metric and bearing number is the saved run's."""
-    from pbmva_exudyn.drivetrain.results import Result
+    from pbmva_exudyn.drivetrain.results.results import Result
 
     result = nominal(model.drivetrain, model.operating_point, model.controller, SIXDOF)
     path = tmp_path / "sixdof.npz"

@@ -11,8 +11,8 @@ import pbmva_exudyn as pv
 from pbmva_exudyn.absorbers.designs import PbmvaDesign
 from pbmva_exudyn.absorbers.designs import tmd_for_model
 from pbmva_exudyn.cli import main
-from pbmva_exudyn.drivetrain.scenarios import ScenarioError, check_size, nominal_drivetrain
-from pbmva_exudyn.drivetrain.step_check import check_step
+from pbmva_exudyn.drivetrain.solve.scenarios import ScenarioError, check_size, nominal_drivetrain
+from pbmva_exudyn.drivetrain.solve.step_check import check_step
 
 ROOT = Path(__file__).resolve().parent.parent
 MODEL = pv.load_model("wind_turbine")

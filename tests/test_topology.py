@@ -8,10 +8,10 @@ import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from pbmva_exudyn.drivetrain import components as c
-from pbmva_exudyn.drivetrain.model_file import load_model
-from pbmva_exudyn.drivetrain.settings import RPM, OperatingPoint
-from pbmva_exudyn.drivetrain.topology import plot_topology
+from pbmva_exudyn.drivetrain.description import components as c
+from pbmva_exudyn.drivetrain.files.model_file import load_model
+from pbmva_exudyn.drivetrain.description.settings import RPM, OperatingPoint
+from pbmva_exudyn.drivetrain.results.topology import plot_topology
 from pbmva_exudyn.gears.geometry import GearGeometry
 
 ROOT = Path(__file__).parent.parent

@@ -7,7 +7,7 @@ evaluations are in :mod:`~pbmva_exudyn.absorbers.evaluation_log`.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> problem = DesignProblem.from_model(load_model("models/wind_turbine.toml"))
 >>> original = simulate(problem, (), (), ())
 >>> record = simulate(problem, (25,), (600.0,), (-1.8,))  # 600 Nm, -1.8 rad
@@ -27,12 +27,12 @@ import threading
 import time
 from dataclasses import dataclass
 
-from ..drivetrain import components as c
+from ..drivetrain.description import components as c
 from .designs import PbmvaDesign
-from ..drivetrain.builder import SolverError
-from ..drivetrain.plant import resolve
-from ..drivetrain.scenarios import nominal
-from ..drivetrain.settings import RPM, ControllerSettings, OperatingPoint, SolverSettings
+from ..drivetrain.build.builder import SolverError
+from ..drivetrain.plant.plant import resolve
+from ..drivetrain.solve.scenarios import nominal
+from ..drivetrain.description.settings import RPM, ControllerSettings, OperatingPoint, SolverSettings
 
 COSTS = {"contact_force_p2p": "contact_force_p2p_N", "transmitted_torque_p2p": "transmitted_torque_p2p_Nm",
          "contact_force_rms": "contact_force_rms_N"}
@@ -157,8 +157,11 @@ class DesignProblem:
 @functools.cache
 def _code_fingerprint() -> str:
     """Hash of the simulator's source: a resumed log never replays numbers of older code."""
-    from ..drivetrain import (builder, components, gear_pair, mesh_resolution, modal, results, scenarios, settings,
-                              statics)
+    from ..drivetrain.build import builder
+    from ..drivetrain.description import components, settings
+    from ..drivetrain.plant import gear_pair, mesh_resolution, modal, statics
+    from ..drivetrain.results import results
+    from ..drivetrain.solve import scenarios
     from ..gears import mesh_stiffness
 
     sources = (inspect.getsource(m) for m in (builder, components, gear_pair, mesh_resolution, mesh_stiffness, modal,

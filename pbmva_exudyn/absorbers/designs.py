@@ -21,8 +21,8 @@ import json
 import math
 from dataclasses import dataclass
 
-from ..drivetrain import components as c
-from ..drivetrain import model_schema as ms
+from ..drivetrain.description import components as c
+from ..drivetrain.files import model_schema as ms
 from .magnetic_spring import DEFAULT_ASPECT_RATIO, MagneticSpringDesign
 from .scheduled import ScheduledPbmva
 from ..files import write_json
@@ -107,7 +107,7 @@ class PbmvaDesign:
         return tuple(s.rotor_inertia for s in self.springs)
 
     def elements(self) -> tuple:
-        """One :class:`~pbmva_exudyn.drivetrain.components.MagneticSpring` per spring."""
+        """One :class:`~pbmva_exudyn.drivetrain.description.components.MagneticSpring` per spring."""
         return tuple(c.MagneticSpring(f"pbmva_n{s.pole_pairs}", self.shaft, s.amplitude, s.pole_pairs, s.phase,
                                       s.rotor_inertia if self.include_rotor_inertia else 0.0)
                      for s in self.springs)
@@ -180,7 +180,7 @@ def tmd_tuning(model, speed_rpm: float | None = None):
 
     Example
     -------
-    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
     >>> round(tmd_tuning(load_model("models/wind_turbine.toml")).stiffness / 1e6, 3)
     4.632
     """
@@ -203,7 +203,7 @@ def tmd_for_model(model, variant: str = DEN_HARTOG, speed_rpm: float | None = No
 
     Example
     -------
-    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
     >>> tmd_for_model(load_model("models/wind_turbine.toml"), "paper").damping
     254.22
     """
@@ -235,7 +235,7 @@ def tmd_summary(model, speed_rpm: float | None = None) -> dict:
 
     Example
     -------
-    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
     >>> s = tmd_summary(load_model("models/wind_turbine.toml"))
     >>> round(s["c_tmd_Nms_per_rad"]), round(s["variants"]["paper"]["c_tmd_Nms_per_rad"], 2)
     (992, 254.22)

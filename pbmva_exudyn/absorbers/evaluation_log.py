@@ -11,7 +11,7 @@ its work and a resumed one replays it without simulating again.
 Example
 -------
 >>> from pbmva_exudyn.absorbers.design_problem import DesignProblem
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> problem = DesignProblem.from_model(load_model("models/wind_turbine.toml"))
 >>> log = EvaluationLog(None, problem.fingerprint)
 >>> first, again = Evaluator(problem, log).evaluate([((25,), (600.0,), (-1.8,))] * 2)

@@ -15,7 +15,7 @@ angle of the absorber shaft at the candidate orders, written per order as
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> from pbmva_exudyn.absorbers.design_problem import DesignProblem
 >>> problem = DesignProblem.from_model(load_model("models/wind_turbine.toml"), orders=(25,))
 >>> design = hot_start(problem, (25,), max_amplitude=6000.0)

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..drivetrain import model_schema as ms
+from ..drivetrain.files import model_schema as ms
 from .design_options import OptionError
 
 OBJECTIVES = ("weighted", "minimax")

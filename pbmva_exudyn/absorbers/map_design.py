@@ -43,7 +43,7 @@ from .design_problem import COSTS, DesignProblem, simulate
 from .load_spectrum import LoadSpectrum, check_grid, check_objective, check_weights
 from .optimization import optimize
 from .scheduled import ScheduledPbmva
-from ..drivetrain.step_check import check_step
+from ..drivetrain.solve.step_check import check_step
 from ..parallel import make_executor, map_tasks
 
 

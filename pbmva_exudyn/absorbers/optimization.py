@@ -13,7 +13,7 @@ run replays the logged path and simulates only new points.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> result = optimize(load_model("models/wind_turbine.toml"), combinations=[(25,)], budget=30,
 ...                   progress=False)  # doctest: +SKIP
 >>> result.configurations[0].reduction_percent  # doctest: +SKIP
@@ -35,10 +35,10 @@ from tqdm import tqdm
 
 from . import backends
 from .designs import PbmvaDesign
-from ..drivetrain.builder import SolverError
+from ..drivetrain.build.builder import SolverError
 from .design_problem import DesignProblem, with_originals
 from .evaluation_log import EvaluationLog, Evaluator, design_key, record_key
-from ..drivetrain.step_check import check_step
+from ..drivetrain.solve.step_check import check_step
 from .design_options import OptionError, check_options, check_orders, configurations
 from .hot_start import InfluenceMap, fourier_start, influence_map, probe_designs
 from ..parallel import completed, make_executor
@@ -110,7 +110,7 @@ class OptimizationResult:
     ``simulations`` counts the runs simulated by this call, ``cache_hits`` the evaluations
     answered from the log (a resumed run) or repeated within the run. ``step_check`` is the
     step every evaluation used and its step-doubling error estimate
-    (:func:`~pbmva_exudyn.drivetrain.step_check.check_step`, on the original system).
+    (:func:`~pbmva_exudyn.drivetrain.solve.step_check.check_step`, on the original system).
     """
 
     problem: DesignProblem

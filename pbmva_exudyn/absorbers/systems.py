@@ -20,7 +20,7 @@ Active low-speed ripple suppression
 At low speed the PBMVA's phase-bound torque reaches the mesh almost statically, so it puts
 more mesh-order ripple into the contact force than the original gearbox has. The
 motor-generator on the drive shaft cancels it by adding ``g(w) sum_n B_n sin(n theta + psi_n)``
-to its torque (:class:`~pbmva_exudyn.drivetrain.components.ActiveRippleCancellation`). The orders ``n``
+to its torque (:class:`~pbmva_exudyn.drivetrain.description.components.ActiveRippleCancellation`). The orders ``n``
 are the PBMVA spring orders whose frequency ``n w_c / 2 pi`` at the crossover speed ``w_c``
 lies within the drive's torque bandwidth (default 500 Hz), so that no order switches off
 inside the active speed range. The crossover speed is by default 50 % of the nominal speed;
@@ -34,7 +34,7 @@ there. The drive torque is not optimized further.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> from pbmva_exudyn.absorbers.designs import PbmvaDesign
 >>> m = load_model("wind_turbine")
 >>> springs = PbmvaDesign.from_model(m, (25,), (800.0,), (-1.2,)).elements()
@@ -49,12 +49,12 @@ import math
 import re
 from dataclasses import dataclass
 
-from ..drivetrain import components as c
+from ..drivetrain.description import components as c
 from .designs import DEN_HARTOG, tmd_for_model, tmd_tuning
 from .design_problem import DesignProblem
 from .evaluation_log import EvaluationLog, Evaluator
 from .hot_start import hot_start
-from ..drivetrain.settings import RPM, SolverSettings
+from ..drivetrain.description.settings import RPM, SolverSettings
 from .tmd import peak_amplification
 
 SYSTEM_NAMES = ("original", "pbmva", "pbmva_active", "tmd", "tmd_paper")
@@ -188,7 +188,7 @@ def named_systems(model, springs, active: ActiveSettings | c.ActiveRippleCancell
     Returns
     -------
     dict
-        Name -> :class:`~pbmva_exudyn.drivetrain.components.Drivetrain`.
+        Name -> :class:`~pbmva_exudyn.drivetrain.description.components.Drivetrain`.
     """
     plant = model.drivetrain
     springs = tuple(springs)
@@ -209,7 +209,7 @@ def tmd_peak_amplification(model, variant: str = DEN_HARTOG) -> float:
 
     Example
     -------
-    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
     >>> m = load_model("wind_turbine")
     >>> round(tmd_peak_amplification(m), 1), round(tmd_peak_amplification(m, "paper"), 1)
     (3.5, 9.5)

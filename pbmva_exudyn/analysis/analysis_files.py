@@ -25,7 +25,7 @@ import dataclasses
 
 import numpy as np
 
-from ..drivetrain.settings import RPM
+from ..drivetrain.description.settings import RPM
 from ..file_format import decoding, document
 from ..files import write_json
 from ..signals.waterfall import FrequencyMap, OrderMap

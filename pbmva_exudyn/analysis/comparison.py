@@ -7,8 +7,8 @@ defined there (module docstring, quoted by :func:`~pbmva_exudyn.absorbers.system
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
->>> from pbmva_exudyn.drivetrain.settings import RPM
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.description.settings import RPM
 >>> m = load_model("wind_turbine")
 >>> list(runup_systems(m, {"original": m.drivetrain}, RunupSettings(600 * RPM, 0.6), workers=1, progress=False))
 ['original']
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 from ..parallel import make_executor, map_tasks
 from .runup import runup_analysis
-from ..drivetrain.settings import RunupSettings, SolverSettings
+from ..drivetrain.description.settings import RunupSettings, SolverSettings
 from .sweeps import SWEEP_SPEED_FRACTIONS, SWEEP_TORQUE_FRACTIONS, Sweep, check_workers, sweep_systems
 
 
@@ -88,7 +88,7 @@ def compare_systems(model, systems: dict, *, runups: bool = True, sweep: bool = 
 
     Example
     -------
-    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
     >>> m = load_model("wind_turbine")
     >>> out = compare_systems(m, {"original": m.drivetrain}, runups=False, speed_fractions=(1.0,),
     ...                       torque_fractions=(1.0,), workers=1, progress=False)

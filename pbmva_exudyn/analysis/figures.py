@@ -13,7 +13,7 @@ import numpy as np
 from typing import TYPE_CHECKING
 
 from ..files import check_figure_path
-from ..drivetrain.plots import COLOURS, save_figure
+from ..drivetrain.results.plots import COLOURS, save_figure
 from ..signals.waterfall import LABEL_BOX, plot_order_slices
 
 if TYPE_CHECKING:
@@ -30,7 +30,7 @@ SYSTEM_STYLES = {
     "tmd": {"marker": "D", "markersize": 9, "markerfacecolor": "none", "markeredgewidth": 1.5, "linewidth": 3.0},
     "tmd_paper": {"marker": "v", "markersize": 5, "linestyle": "-.", "linewidth": 1.2},
 }
-"""Line and marker styles per system (colours: :data:`~pbmva_exudyn.drivetrain.plots.COLOURS`)."""
+"""Line and marker styles per system (colours: :data:`~pbmva_exudyn.drivetrain.results.plots.COLOURS`)."""
 
 _OTHER_MARKERS = ("P", "X", "*", "h", "<", ">")
 

@@ -15,7 +15,7 @@ shaft started on the jump; the guard stays for drivetrains where that is not eno
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> m = load_model("wind_turbine")
 >>> a = runup_analysis("original", m.drivetrain, m.operating_point, RunupSettings(600 * RPM, 0.6))
 >>> round(a.settings["end_speed_rpm"])
@@ -31,10 +31,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..drivetrain import components as c
-from ..drivetrain import scenarios
-from ..drivetrain.builder import SolverError
-from ..drivetrain.settings import RPM, RunupSettings, SolverSettings
+from ..drivetrain.description import components as c
+from ..drivetrain.solve import scenarios
+from ..drivetrain.build.builder import SolverError
+from ..drivetrain.description.settings import RPM, RunupSettings, SolverSettings
 from .sweeps import finite_or_none
 from ..signals.waterfall import frequency_map, order_map
 
@@ -59,7 +59,8 @@ _START_FAILURE = 0.01
 """A run-up solve that fails within this fraction of the ramp time failed at the start."""
 
 def run_runup(plant, op, runup: RunupSettings, controller=None, solver: SolverSettings = SolverSettings()):
-    """A run-up of :func:`~pbmva_exudyn.drivetrain.scenarios.runup`, from a small speed when the start from rest fails.
+    """A run-up of :func:`~pbmva_exudyn.drivetrain.solve.scenarios.runup`, from a small speed when the start from
+    rest fails.
 
     Returns
     -------

@@ -8,7 +8,7 @@ as retried; a second failure gives NaN metrics and the error message, not an exc
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> m = load_model("wind_turbine")
 >>> sweep = sweep_systems(m, {"original": m.drivetrain}, (0.5, 1.0), (1.0,), workers=1, progress=False)
 >>> sweep.speed_rpm.tolist(), [round(v / 1e3) for v in sweep.metric("original", "contact_force_p2p_N")]
@@ -25,10 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..drivetrain import scenarios
-from ..drivetrain.builder import SolverError
+from ..drivetrain.solve import scenarios
+from ..drivetrain.build.builder import SolverError
 from ..parallel import map_tasks
-from ..drivetrain.settings import RPM, SolverSettings
+from ..drivetrain.description.settings import RPM, SolverSettings
 
 
 SWEEP_SPEED_FRACTIONS = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
@@ -114,7 +114,7 @@ def nominal_point(plant, op, controller, solver: SolverSettings = SolverSettings
     Returns
     -------
     dict
-        :meth:`~pbmva_exudyn.drivetrain.results.Result.metrics` (``contact_force_p2p_N``,
+        :meth:`~pbmva_exudyn.drivetrain.results.results.Result.metrics` (``contact_force_p2p_N``,
         ``order_amplitudes_N``, ...) plus ``order_ripple_rms_N`` (:func:`order_ripple`),
         ``drive_acceleration_p2p_rad_s2``, ``speed_rpm``, ``load_torque_Nm``, ``step_s``,
         ``retried`` (the first solve failed and twice the steps per period were used) and

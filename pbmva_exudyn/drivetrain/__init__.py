@@ -1,5 +1,5 @@
-"""Drivetrains: the plain description (elements on named shafts, model files, settings), its
-resolution into the numbers the solvers need (meshes, statics, linear modes), the exudyn builder,
-the scenarios (nominal point, run-up) and the result object of numpy arrays with its metrics and
-plots.
+"""Drivetrains, one sub-package per concern, each importing only those listed before it:
+``description`` (what the user describes), ``plant`` (the description resolved once, and its
+linear analyses), ``build`` (the exudyn system) and ``files`` (model files, saved results),
+``results`` (the result object, its metrics and plots), ``solve`` (the scenarios).
 """

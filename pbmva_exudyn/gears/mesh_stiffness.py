@@ -177,10 +177,11 @@ def normalised_stiffness(mesh_position, contact_ratio, ops=NUMPY_OPS, transition
     transition : float, optional
         Width [mesh cycles] of a linear ramp, centred on each jump, over which a pair leaves
         or enters contact. 0 (default) is the paper's jump. The simulator makes it a couple
-        of time steps wide (see ``pbmva_exudyn.drivetrain.settings.SolverSettings.ramp_steps``): a fixed step
-        that straddles an exact jump puts its impulse at the wrong instant, an error of the
-        first order in the step that scatters with where the jump falls, while a centred
-        ramp keeps the impulse (and the mean) of the jump to the second order in its width.
+        of time steps wide (see
+        ``pbmva_exudyn.drivetrain.description.settings.SolverSettings.ramp_steps``): a fixed step
+        that straddles an exact jump puts its impulse at the wrong instant, an error of the first
+        order in the step that scatters with where the jump falls, while a centred ramp keeps the
+        impulse (and the mean) of the jump to the second order in its width.
         Not used when ``overlap_ratio > 0``: the helical curve has no jumps.
     overlap_ratio : float, optional
         Overlap ratio eps_beta >= 0 [-], see :func:`pbmva_exudyn.gears.geometry.overlap_ratio`.

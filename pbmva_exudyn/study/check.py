@@ -3,7 +3,7 @@
 A result to compare is a saved file or the object itself, of one of four kinds; every number
 in it is a metric, named by the path of keys to it:
 
-- ``result`` (:meth:`~pbmva_exudyn.drivetrain.results.Result.save`, NPZ or JSON): per mesh its
+- ``result`` (:meth:`~pbmva_exudyn.drivetrain.results.results.Result.save`, NPZ or JSON): per mesh its
   metrics (``stage/contact_force_p2p_N``, ``stage/order_amplitudes_N/25``), ``window_s`` (the
   length of the evaluation window [s]) and the run's settings (``settings/step_s``,
   ``settings/ki_Nm_per_rad``, ...); a file's are the metrics saved in it;
@@ -44,8 +44,8 @@ import numpy as np
 from ..analysis.analysis_files import load_runup, load_sweep
 from ..analysis.runup import RunupAnalysis
 from ..analysis.sweeps import Sweep
-from ..drivetrain.result_files import mesh_metrics, read_result_document
-from ..drivetrain.results import Result
+from ..drivetrain.files.result_files import mesh_metrics, read_result_document
+from ..drivetrain.results.results import Result
 from ..file_format import read_json, reading
 from ..files import write_atomic
 from .table_files import load_table

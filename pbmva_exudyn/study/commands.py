@@ -9,12 +9,12 @@ import dataclasses
 import logging
 import math
 
-from ..drivetrain import components as c
-from ..drivetrain.mesh_resolution import resolve_meshes
+from ..drivetrain.description import components as c
+from ..drivetrain.plant.mesh_resolution import resolve_meshes
 from ..analysis.figures import plot_sweep, plot_waterfall
 from ..files import check_figure_path, write_json
 from ..analysis.runup import REVOLUTIONS_PER_BLOCK, runup_analysis
-from ..drivetrain.settings import RPM, SolverSettings
+from ..drivetrain.description.settings import RPM, SolverSettings
 from ..analysis.sweeps import sweep_systems
 from ..absorbers.systems import system_label
 
@@ -75,7 +75,7 @@ def runup_study(model, plant, to_rpm=None, ramp_time=None, waterfall=None, json_
 
     Example
     -------
-    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
     >>> m = load_model("wind_turbine")
     >>> data = runup_study(m, m.drivetrain, ramp_time=0.5)  # doctest: +SKIP
     """
@@ -114,8 +114,8 @@ def runup_study(model, plant, to_rpm=None, ramp_time=None, waterfall=None, json_
 def waterfall_modes(plant, dofs: int, end_speed: float, first_order: float) -> list:
     """Natural frequencies a run-up's waterfall marks [Hz]: the system's ringing modes (elastic, not
     overdamped) that its first mesh order meets below 1.5 times the end speed."""
-    from ..drivetrain.lateral_model import sixdof_mode_table
-    from ..drivetrain.mode_table import mode_table
+    from ..drivetrain.plant.lateral_model import sixdof_mode_table
+    from ..drivetrain.plant.mode_table import mode_table
 
     table = sixdof_mode_table(plant) if dofs == 6 else mode_table(plant)
     limit = 1.5 * first_order * end_speed / (2.0 * math.pi)
@@ -183,7 +183,7 @@ def sweep_study(model, plant, speed_fractions, torque_fractions, workers=None, j
 
     Example
     -------
-    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
     >>> m = load_model("wind_turbine")
     >>> data = sweep_study(m, m.drivetrain, [0.5, 1.0], [1.0], workers=1)  # doctest: +SKIP
     """

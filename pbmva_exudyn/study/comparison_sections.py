@@ -3,7 +3,7 @@
 Each ``section_*`` takes the :class:`~pbmva_exudyn.study.paper.StudyContext`, writes its files into
 ``ctx.out`` and adds its headings, tables, statements and figures to ``ctx.report``. They
 read the PBMVA from ``ctx.results["pbmva_springs"]`` (a list of
-:class:`~pbmva_exudyn.drivetrain.components.MagneticSpring`, put there by the design study); without it
+:class:`~pbmva_exudyn.drivetrain.description.components.MagneticSpring`, put there by the design study); without it
 the first section that needs it designs one with
 :func:`~pbmva_exudyn.absorbers.optimization.optimize` on a short budget. The five systems are built
 once (:func:`~pbmva_exudyn.absorbers.systems.named_systems`) and kept in ``ctx.results``, so the
@@ -30,15 +30,15 @@ from ..analysis import comparison as cmp
 from . import comparison_setup as setup
 from ..analysis import runup as runup_mod
 from ..analysis import figures as cplots
-from ..drivetrain import scenarios
+from ..drivetrain.solve import scenarios
 from ..absorbers.designs import DEN_HARTOG, tmd_for_model
-from ..drivetrain.components import GearMesh, MagneticSpring
-from ..drivetrain.mesh_resolution import resolve_meshes
-from ..drivetrain.modal import linear_modes
+from ..drivetrain.description.components import GearMesh, MagneticSpring
+from ..drivetrain.plant.mesh_resolution import resolve_meshes
+from ..drivetrain.plant.modal import linear_modes
 from .design_study import resonance_speed_rpm
-from ..drivetrain.plots import ZOOM_MESH_PERIODS, plot_comparison, save_figure
+from ..drivetrain.results.plots import ZOOM_MESH_PERIODS, plot_comparison, save_figure
 from ..files import write_json
-from ..drivetrain.settings import RPM, RunupSettings
+from ..drivetrain.description.settings import RPM, RunupSettings
 from ..absorbers.systems import PAPER_TMD_VARIANT, ActiveSettings, active_definition, tmd_peak_amplification
 
 

@@ -2,7 +2,7 @@
 and the quick study, the figure titles, and the five systems built once per study.
 
 The PBMVA comes from ``ctx.results["pbmva_springs"]`` (a list of
-:class:`~pbmva_exudyn.drivetrain.components.MagneticSpring`, put there by the design study); without it
+:class:`~pbmva_exudyn.drivetrain.description.components.MagneticSpring`, put there by the design study); without it
 the first section that needs it designs one with :func:`~pbmva_exudyn.absorbers.optimization.optimize`
 on a short budget. The five systems are built once
 (:func:`~pbmva_exudyn.absorbers.systems.named_systems`) and kept in ``ctx.results``, so the sections run

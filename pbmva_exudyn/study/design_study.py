@@ -17,7 +17,7 @@ folder is refused (:func:`~pbmva_exudyn.files.folder_lock`).
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> rows = run_design_study(load_model("models/wind_turbine.toml"), combinations="25",
 ...                         budget=20, out_dir="out", progress=False)  # doctest: +SKIP
 >>> rows[0]["reduction_percent"]  # doctest: +SKIP
@@ -34,13 +34,13 @@ from pathlib import Path
 
 from ..absorbers.designs import save_absorber
 from ..absorbers.design_problem import COSTS, simulate
-from ..drivetrain.plant import resolve
-from ..drivetrain.mode_table import mode_table
+from ..drivetrain.plant.plant import resolve
+from ..drivetrain.plant.mode_table import mode_table
 from ..absorbers.optimization import DEFAULT_BUDGET, optimize, reduction
-from ..drivetrain.plots import plot_comparison
+from ..drivetrain.results.plots import plot_comparison
 from ..files import earlier_output, folder_lock, write_atomic, write_json
-from ..drivetrain.scenarios import nominal
-from ..drivetrain.settings import RPM
+from ..drivetrain.solve.scenarios import nominal
+from ..drivetrain.description.settings import RPM
 
 PAPER_TABLE3 = {(25,): 60.76, (50,): 5.12, (75,): 9.54, (25, 50): 64.09, (50, 75): 9.55, (25, 75): 62.14,
                 (25, 50, 75): 64.36}
@@ -56,14 +56,14 @@ def resonance_speed_rpm(drivetrain, drive_shaft: str, mesh: str | None = None) -
     """Drive speed where a mesh's first order meets its mesh mode [rpm].
 
     The mesh mode is the mode whose strain energy that mesh (default the first) stores most of
-    (:func:`~pbmva_exudyn.drivetrain.mode_table.mode_table`): of a single pair its highest mode, of a
+    (:func:`~pbmva_exudyn.drivetrain.plant.mode_table.mode_table`): of a single pair its highest mode, of a
     multi-stage gearbox not the stiff coupling modes above it. Its undamped natural frequency is
     used: with the drivetrain-wide reading of the damping (``damping_basis = "shafts"``, zeta 0.707)
     the damped frequency would lie 30 % lower.
 
     Example
     -------
-    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
     >>> round(resonance_speed_rpm(load_model("models/wind_turbine.toml").drivetrain, "fast"))
     836
     """

@@ -21,9 +21,9 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from ..drivetrain import components as c
-from ..drivetrain.mesh_resolution import resolve_meshes
-from ..drivetrain.model_file import load_model
+from ..drivetrain.description import components as c
+from ..drivetrain.plant.mesh_resolution import resolve_meshes
+from ..drivetrain.files.model_file import load_model
 from ..files import write_json
 
 HELIX_ANGLES_DEG = (0.0, 10.0, 20.0, 30.0)
@@ -114,7 +114,7 @@ def plot_helical(rows, path):
     """Original p2p and PBMVA reduction (relative, absolute) against the helix angle."""
     from matplotlib.figure import Figure
 
-    from ..drivetrain.plots import save_figure
+    from ..drivetrain.results.plots import save_figure
 
     fig = Figure(figsize=(12, 3.6), layout="constrained")
     axes = fig.subplots(1, 3)

@@ -9,7 +9,7 @@ study's.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> table = run_map_design(load_model("wind_turbine"), "map-out", "0.75,1.0", "0.5,1.0",
 ...                        budget=10)  # doctest: +SKIP
 """

@@ -13,7 +13,7 @@ compares the original and the PBMVA:
   the nominal point and over a run-up;
 - the share of the housing's force ripple on the absorber shaft that passes through the magnetic
   couplings' own path as their radial stiffness goes from 0 to its default (an eccentric rotor's
-  unbalanced magnetic pull, :meth:`~pbmva_exudyn.drivetrain.components.MagneticSpring.coupling_stiffness`)
+  unbalanced magnetic pull, :meth:`~pbmva_exudyn.drivetrain.description.components.MagneticSpring.coupling_stiffness`)
   and beyond.
 
 Example
@@ -29,11 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..drivetrain import components as c
-from ..drivetrain.bearing_results import housing_ripple, radial_force
-from ..drivetrain.model_file import load_model
-from ..drivetrain.scenarios import nominal, runup
-from ..drivetrain.settings import RPM, RunupSettings, SolverSettings
+from ..drivetrain.description import components as c
+from ..drivetrain.results.bearing_results import housing_ripple, radial_force
+from ..drivetrain.files.model_file import load_model
+from ..drivetrain.solve.scenarios import nominal, runup
+from ..drivetrain.description.settings import RPM, RunupSettings, SolverSettings
 from ..files import write_json
 
 MODEL = "wind_turbine_bearings"
@@ -241,7 +241,7 @@ def plot_sixdof(data, path):
     """Bearing ripple original vs PBMVA, the run-up's bearing ripple, and the transfer path's share."""
     from matplotlib.figure import Figure
 
-    from ..drivetrain.plots import save_figure
+    from ..drivetrain.results.plots import save_figure
 
     fig = Figure(figsize=(13, 3.8), layout="constrained")
     axes = fig.subplots(1, 3)

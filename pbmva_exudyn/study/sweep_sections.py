@@ -14,9 +14,9 @@ from . import comparison_setup as setup
 from ..analysis import sweeps
 from ..analysis import figures as cplots
 from ..absorbers.designs import DEN_HARTOG
-from ..drivetrain.modal import linear_modes
+from ..drivetrain.plant.modal import linear_modes
 from ..files import write_json
-from ..drivetrain.settings import RPM
+from ..drivetrain.description.settings import RPM
 from ..absorbers.systems import PAPER_TMD_VARIANT, tmd_peak_amplification
 
 

@@ -9,7 +9,7 @@ a zig-zag spring. Gear diameters are to scale, lengths along the shafts are not.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> model = load_model("wind_turbine")
 >>> fig = plot_topology(model.drivetrain, operating_point=model.operating_point)
 >>> fig.axes[0].get_title()
@@ -22,9 +22,9 @@ import math
 
 import numpy as np
 
-from ..files import check_figure_path
-from .components import (Drivetrain, Gear, GearMesh, Inertia, ShaftSpring)
-from .settings import OperatingPoint
+from ...files import check_figure_path
+from ..description.components import (Drivetrain, Gear, GearMesh, Inertia, ShaftSpring)
+from ..description.settings import OperatingPoint
 
 # Lengths of the drawing are in units of the mean pitch radius of the gears, so that gears
 # of any size come out at a readable scale; labels are measured in the same unit.
@@ -174,7 +174,7 @@ def plot_topology(drivetrain: Drivetrain, path=None, ax=None, operating_point: O
     Examples
     --------
     >>> import pathlib, tempfile
-    >>> from pbmva_exudyn.drivetrain.model_file import load_model
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
     >>> model = load_model("reference_gear_pair")
     >>> with tempfile.TemporaryDirectory() as tmp:
     ...     fig = plot_topology(model.drivetrain, pathlib.Path(tmp) / "pair.png", operating_point=model.operating_point)

@@ -1,6 +1,6 @@
 """An error estimate that guards the step of a nominal run: step doubling on the p2p.
 
-The step rule (:func:`~pbmva_exudyn.drivetrain.scenarios.choose_step`) comes from the
+The step rule (:func:`~pbmva_exudyn.drivetrain.solve.scenarios.choose_step`) comes from the
 frequencies of interest and measured margins; :func:`check_step` tests it on the run at hand.
 It runs the nominal scenario at the step and at half of it, takes the change of every mesh's
 contact-force p2p as the estimate of the error (the p2p converges to the first order at worst,
@@ -10,7 +10,7 @@ every design.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> m = load_model("models/wind_turbine.toml")
 >>> check = check_step(m.drivetrain, m.operating_point, m.controller)
 >>> check.halvings, check.estimate < 0.005
@@ -22,9 +22,9 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from . import components as c
+from ..description import components as c
 from .scenarios import ScenarioError, nominal
-from .settings import ControllerSettings, OperatingPoint, SolverSettings
+from ..description.settings import ControllerSettings, OperatingPoint, SolverSettings
 
 TOLERANCE = 0.005
 """Largest estimated relative p2p error of the accepted step [-]."""

@@ -12,7 +12,7 @@ projected on that normal. Departures:
   with its own bearings; Lin and Parker's planetary model does the same), its axis point at axial
   position 0 the reference, so a gear at a position on the shaft tilts the shaft;
 - the mesh force keeps the torsional level's definition
-  (:class:`~pbmva_exudyn.drivetrain.gear_pair.MeshParameters`: the transverse line-of-action force
+  (:class:`~pbmva_exudyn.drivetrain.plant.gear_pair.MeshParameters`: the transverse line-of-action force
   F with Cai-Hayashi or sliced helical K_m, the damping c and contact loss), acting at the working
   pitch point; the normal force's axial
   part F tan(beta_b) enters the deflection through the axial displacements and the tilts, and so
@@ -22,7 +22,7 @@ projected on that normal. Departures:
   along the housing's x axis (a straight gearbox), each driven gear on the +x side of its driver.
 
 Coordinates. Each shaft carrying a gear has five lateral coordinates
-(:data:`~pbmva_exudyn.drivetrain.bearings.LATERAL`) at the centre of mass of its gear blanks, so
+(:data:`~pbmva_exudyn.drivetrain.description.bearings.LATERAL`) at the centre of mass of its gear blanks, so
 that its mass matrix is diagonal and each mode's kinetic energy splits into translation and tilt
 without cross terms. Their 5 N physical values ``Q`` are the
 linear image ``Q = T^-1 eta`` of coordinates ``eta`` whose first ones are the meshes' lateral
@@ -33,7 +33,7 @@ magnetic-coupling matrices are constant, so all lateral coordinates form one lin
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> lateral = lateral_model(load_model("models/wind_turbine_bearings.toml").drivetrain)
 >>> lateral.names[:1], lateral.shafts
 (('stage.lateral',), ('fast', 'slow'))
@@ -49,13 +49,13 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from . import components as c
+from ..description import components as c
 from . import mode_table
-from .bearings import LATERAL, disc_mass, point_matrix
+from ..description.bearings import LATERAL, disc_mass, point_matrix
 from .gear_pair import MeshParameters
 from .modal import LinearModel, eigen_modes, linear_model, state_eigen
 from .plant import resolve
-from ..gears import geometry
+from ...gears import geometry
 
 KINDS = {"x": "lateral", "y": "lateral", "z": "axial", "tilt_x": "tilting", "tilt_y": "tilting"}
 """What motion each lateral coordinate is, for naming modes (spins are ``"torsional"``)."""
@@ -190,7 +190,8 @@ def _shaft_body(drivetrain: c.Drivetrain, shaft: str) -> tuple:
 
 
 def check_sixdof(drivetrain: c.Drivetrain):
-    """Raise :class:`~pbmva_exudyn.drivetrain.components.DrivetrainError` where the 6-DOF level cannot be built.
+    """Raise :class:`~pbmva_exudyn.drivetrain.description.components.DrivetrainError` where the 6-DOF level cannot be
+    built.
 
     A planetary stage stays torsional-only; every shaft carrying a meshing gear must be held by
     its bearings in all five lateral directions (radial stiffness at two positions or tilting
@@ -283,7 +284,7 @@ EXCITED = 1e-9
 
 @functools.lru_cache(maxsize=256)
 def sixdof_modes(drivetrain: c.Drivetrain, all_modes: bool = False):
-    """The modes of :func:`sixdof_linear_model` that ring (see :func:`~pbmva_exudyn.drivetrain.modal.modes`).
+    """The modes of :func:`sixdof_linear_model` that ring (see :func:`~pbmva_exudyn.drivetrain.plant.modal.modes`).
 
     Every force of a run acts on a spin or through a mesh's deflection; a mode whose shape moves
     neither (a spur pair's axial modes, lateral motion at right angles to every line of action on
@@ -343,7 +344,7 @@ def _element_stiffnesses(drivetrain: c.Drivetrain, model: LinearModel) -> dict:
 
 def sixdof_mode_table(drivetrain: c.Drivetrain, grounded=()) -> mode_table.ModeTable:
     """The modes of the 6-DOF linear model with their energy shares (see
-    :func:`~pbmva_exudyn.drivetrain.mode_table.mode_table`); :func:`motion_shares` names each."""
+    :func:`~pbmva_exudyn.drivetrain.plant.mode_table.mode_table`); :func:`motion_shares` names each."""
     model = sixdof_linear_model(drivetrain, tuple(grounded))
     return mode_table.table_of(drivetrain.name, tuple(grounded), model, _element_stiffnesses(drivetrain, model))
 
@@ -363,13 +364,13 @@ def describe(mode: mode_table.Mode, share: float = mode_table.DOMINANT_SHARE) ->
 
 
 def format_table(table: mode_table.ModeTable) -> str:
-    """:meth:`~pbmva_exudyn.drivetrain.mode_table.ModeTable.format` with each mode's motion (:func:`describe`)."""
+    """:meth:`~pbmva_exudyn.drivetrain.plant.mode_table.ModeTable.format` with each mode's motion (:func:`describe`)."""
     header, *lines = table.format().splitlines()
     return "\n".join([header + " (motion)"] + [f"{line} ({describe(m)})" for line, m in zip(lines, table.modes)])
 
 
 def table_json(table: mode_table.ModeTable) -> dict:
-    """:meth:`~pbmva_exudyn.drivetrain.mode_table.ModeTable.to_json` with each mode's :func:`motion_shares`
+    """:meth:`~pbmva_exudyn.drivetrain.plant.mode_table.ModeTable.to_json` with each mode's :func:`motion_shares`
     and :func:`describe`."""
     data = table.to_json()
     for entry, mode in zip(data["modes"], table.modes):

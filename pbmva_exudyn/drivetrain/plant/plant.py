@@ -8,7 +8,7 @@ consumer reads the plant instead of asking the description again.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> plant = resolve(load_model("models/wind_turbine.toml").drivetrain)
 >>> round(plant.inertias["slow"], 2), round(plant.reflected_inertia("fast"), 3)  # [kg m^2]
 (97.84, 5.271)
@@ -21,7 +21,7 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
-from . import components as c
+from ..description import components as c
 from .gear_pair import MeshParameters
 from .mesh_resolution import resolve_meshes
 

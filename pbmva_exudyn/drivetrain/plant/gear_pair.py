@@ -2,12 +2,12 @@
 
 Its :meth:`MeshParameters.contact_force` is the one numpy definition of the mesh force that
 results and tests use; the builder records the same expression for exudyn.
-:mod:`~pbmva_exudyn.drivetrain.mesh_resolution` makes the parameters of a drivetrain's meshes.
+:mod:`~pbmva_exudyn.drivetrain.plant.mesh_resolution` makes the parameters of a drivetrain's meshes.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.mesh_resolution import resolve_meshes
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.plant.mesh_resolution import resolve_meshes
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> p = resolve_meshes(load_model("models/wind_turbine.toml").drivetrain)[0]
 >>> round(p.contact_ratio, 4), round(float(p.stiffness_at(0.1)) / p.k_ave, 4)
 (1.7415, 1.0918)
@@ -23,7 +23,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..gears import helical, iso6336, mesh_stiffness
+from ...gears import helical, iso6336, mesh_stiffness
 
 STIFFNESS_TRANSITION = 1e-5
 """Width of the stiffness ramps of a mesh resolved outside a simulation [mesh cycles]: 24 ns at

@@ -1,23 +1,23 @@
 """The 6-DOF exudyn system: every meshing shaft a rigid body on bearings, the mesh a 3D force.
 
-:class:`SixDofSystem` is the torsional :class:`~pbmva_exudyn.drivetrain.builder.BuiltSystem` (a
+:class:`SixDofSystem` is the torsional :class:`~pbmva_exudyn.drivetrain.build.builder.BuiltSystem` (a
 ``Node1D`` spin per shaft, drives, loads, magnetic-spring torques and TMDs unchanged) plus the
-lateral coordinates of :mod:`~pbmva_exudyn.drivetrain.lateral_model`: one ``Node1D`` per
+lateral coordinates of :mod:`~pbmva_exudyn.drivetrain.plant.lateral_model`: one ``Node1D`` per
 coordinate ``eta`` and one linear ``ObjectGenericODE2`` with the shafts' mass, bearing and
 magnetic-coupling matrices over all of them (no user function). Each mesh is the torsional
 level's symbolic ``ObjectGenericODE2`` over three coordinates, its two spins and its lateral
 approach, so its contact force is the same expression with the lateral motion in the
 deflection: no Python per step, and no symbolic vector beyond 3 components. Gyroscopic terms are
-left out (see :mod:`~pbmva_exudyn.drivetrain.lateral_model` for the model and its sources).
+left out (see :mod:`~pbmva_exudyn.drivetrain.plant.lateral_model` for the model and its sources).
 
 A TMD at 6 DOF is a ring on its shaft's spin as at the torsional level; its mass and the
 magnetic-spring rotors' masses are not in the shaft bodies (their elements carry inertias only).
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
->>> from pbmva_exudyn.drivetrain.scenarios import nominal_drivetrain
->>> from pbmva_exudyn.drivetrain.statics import static_state
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.solve.scenarios import nominal_drivetrain
+>>> from pbmva_exudyn.drivetrain.plant.statics import static_state
 >>> model = load_model("models/wind_turbine_bearings.toml")
 >>> dt, _ = nominal_drivetrain(model.drivetrain, model.operating_point, model.controller)
 >>> system = SixDofSystem(dt, static_state(dt, "fast", model.operating_point.speed))
@@ -30,13 +30,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import components as c
-from .builder import BuiltSystem, InitialState, build
-from .lateral_model import lateral_mesh, lateral_model
-from .plant import resolve
+from ..description import components as c
+from .builder import BuiltSystem, build
+from ..plant.lateral_model import lateral_mesh, lateral_model
+from ..plant.plant import resolve
+from ..plant.statics import InitialState
 
 DOFS = (1, 6)
-"""Kinematic levels: 1, a spin per shaft (:class:`~pbmva_exudyn.drivetrain.builder.BuiltSystem`); 6,
+"""Kinematic levels: 1, a spin per shaft (:class:`~pbmva_exudyn.drivetrain.build.builder.BuiltSystem`); 6,
 shafts as rigid bodies on bearings (:class:`SixDofSystem`)."""
 
 FORCE_PARTS = ("radial_x", "radial_y", "axial", "moment_x", "moment_y")
@@ -83,13 +84,13 @@ def lateral_start(drivetrain: c.Drivetrain, initial: InitialState) -> InitialSta
 class SixDofSystem(BuiltSystem):
     """A drivetrain's exudyn system at 6 DOF, ready to :meth:`solve`.
 
-    Parameters as :class:`~pbmva_exudyn.drivetrain.builder.BuiltSystem`; ``initial`` is a torsional
+    Parameters as :class:`~pbmva_exudyn.drivetrain.build.builder.BuiltSystem`; ``initial`` is a torsional
     start (its lateral coordinates are set by :func:`lateral_start`).
 
     Raises
     ------
     DrivetrainError
-        For a drivetrain the 6-DOF level cannot build (:func:`~pbmva_exudyn.drivetrain.lateral_model.check_sixdof`).
+        For a drivetrain the 6-DOF level cannot build (:func:`~pbmva_exudyn.drivetrain.plant.lateral_model.check_sixdof`).
     """
 
     def __init__(self, drivetrain: c.Drivetrain, initial: InitialState, formulation: str = "symbolic",

@@ -1,4 +1,4 @@
-"""Turn a :class:`~pbmva_exudyn.drivetrain.components.Drivetrain` into an exudyn system and solve it.
+"""Turn a :class:`~pbmva_exudyn.drivetrain.description.components.Drivetrain` into an exudyn system and solve it.
 
 One ``Node1D`` + ``ObjectRotationalMass1D`` per shaft. The nonlinear parts (gear mesh force,
 magnetic spring torques, speed profiles, load tables) are exudyn symbolic user functions:
@@ -9,9 +9,9 @@ numpy or exudyn symbolic.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
->>> from pbmva_exudyn.drivetrain.scenarios import nominal_drivetrain
->>> from pbmva_exudyn.drivetrain.statics import static_state
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.solve.scenarios import nominal_drivetrain
+>>> from pbmva_exudyn.drivetrain.plant.statics import static_state
 >>> model = load_model("models/wind_turbine.toml")
 >>> dt, gains = nominal_drivetrain(model.drivetrain, model.operating_point, model.controller)
 >>> system = build(dt, static_state(dt, "fast", model.operating_point.speed))
@@ -28,9 +28,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import components as c
-from .gear_pair import MeshParameters
-from .plant import resolve
+from ..description import components as c
+from ..plant.gear_pair import MeshParameters
+from ..plant.plant import resolve
+from ..plant.statics import InitialState
 from .user_functions import Kit, active_torque, mesh_force, piecewise, record_symbolic, spring_torque
 
 FORMULATIONS = ("symbolic", "python", "linear")
@@ -48,15 +49,6 @@ class SolverError(RuntimeError):
     def __reduce__(self):
         # a worker's failure crosses the process pool: Exception's pickling would pass the message alone
         return type(self), (self.time, self.cause)
-
-
-@dataclass
-class InitialState:
-    """Angles [rad], speeds [rad/s] of every shaft and the static torque of each drive [Nm]."""
-
-    angles: dict
-    speeds: dict
-    drive_torques: dict = field(default_factory=dict)
 
 
 @dataclass

@@ -2,12 +2,12 @@
 
 Every problem is one :class:`ModelFileError` naming the file, the key and the value, e.g.
 ``models/x.toml: gear[0].teeth = 3: must be in [5, 1000]``. The keys are listed in the
-README ("Model files") and in :mod:`~pbmva_exudyn.drivetrain.model_schema`, where every number
+README ("Model files") and in :mod:`~pbmva_exudyn.drivetrain.files.model_schema`, where every number
 has a physical range with its reason, so that an accepted file resolves to finite, positive
 stiffnesses and inertias and nothing overflows later. Beyond single values, loading checks
 that names point at gears and shafts, that meshing gears fit each other (module, pressure and
 helix angle, profile shifts, contact ratio) and the graph of
-:class:`~pbmva_exudyn.drivetrain.components.Drivetrain`, with the key of the element at
+:class:`~pbmva_exudyn.drivetrain.description.components.Drivetrain`, with the key of the element at
 fault.
 
 Example
@@ -25,16 +25,16 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import components as c
-from ..gears import internal
-from ..gears.geometry import GearGeometry, contact_ratio, working_pressure_angle
-from ..gears.iso6336 import PROFILE_SHIFT_SUM_RANGE, theoretical_single_stiffness
-from ..gears.mesh_stiffness import CONTACT_RATIO_RANGE
-from .lateral_model import check_sixdof
+from ..description import components as c
+from ...gears import internal
+from ...gears.geometry import GearGeometry, contact_ratio, working_pressure_angle
+from ...gears.iso6336 import PROFILE_SHIFT_SUM_RANGE, theoretical_single_stiffness
+from ...gears.mesh_stiffness import CONTACT_RATIO_RANGE
+from ..plant.lateral_model import check_sixdof
 from .model_schema import (ARRAYS, MAX_FILE_BYTES, MISSING, SCHEMA, TABLES, InputFileError, ModelFileError, Range,
                            check_table, key_label, read_text_file)
-from .planetary import MEMBERS
-from .settings import (RPM, AbsorberSettings, ControllerSettings, OperatingPoint, RunupSettings,
+from ..description.planetary import MEMBERS
+from ..description.settings import (RPM, AbsorberSettings, ControllerSettings, OperatingPoint, RunupSettings,
                        TmdSettings)
 
 # the schema's names are re-exported: model_file is where users and the absorber files look for them

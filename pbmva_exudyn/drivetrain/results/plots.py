@@ -5,7 +5,7 @@ written when it has no suffix).
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> fig = plot_mesh_stiffness(load_model("models/reference_gear_pair.toml").drivetrain)
 """
 
@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files import write_atomic
-from .settings import RPM
+from ...files import write_atomic
+from ..description.settings import RPM
 
 COLOURS = {"original": "k", "pbmva": "tab:blue", "pbmva_active": "tab:green", "tmd": "tab:red",
            "tmd_paper": "tab:orange"}
@@ -53,8 +53,8 @@ def save_figure(fig, path, formats=(".png",)):
 
 def plot_mesh_stiffness(drivetrain, mesh=None, cycles: float = 3.0, path=None, ax=None):
     """K_m and K_ave over mesh cycles of the driver (paper Fig. 3)."""
-    from .mesh_resolution import resolve_mesh
-    from .components import GearMesh
+    from ..plant.mesh_resolution import resolve_mesh
+    from ..description.components import GearMesh
 
     mesh = mesh or drivetrain.of_type(GearMesh)[0]
     p = resolve_mesh(drivetrain, mesh)

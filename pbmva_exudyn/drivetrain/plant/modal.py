@@ -5,7 +5,7 @@ choose time steps and settling times and to check the simulator against analytic
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> dt = load_model("models/wind_turbine.toml").drivetrain
 >>> modes = linear_modes(dt)
 >>> round(modes.natural_frequencies[-1]), round(modes.frequencies[-1])  # mesh mode: undamped, damped [Hz]
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from . import components as c
+from ..description import components as c
 from .plant import resolve
 
 
@@ -108,6 +108,6 @@ def eigen_modes(eig) -> Modes:
 
 @functools.lru_cache(maxsize=256)
 def linear_modes(drivetrain: c.Drivetrain, grounded=(), include_absorbers: bool = True) -> Modes:
-    """:func:`~pbmva_exudyn.drivetrain.modal.modes` of :func:`~pbmva_exudyn.drivetrain.modal.linear_model`,
+    """:func:`~pbmva_exudyn.drivetrain.plant.modal.modes` of :func:`~pbmva_exudyn.drivetrain.plant.modal.linear_model`,
     in one call."""
     return modes(linear_model(drivetrain, grounded, include_absorbers))

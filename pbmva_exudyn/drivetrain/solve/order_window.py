@@ -81,7 +81,7 @@ def nominal_window(plant, order_shaft: str, whole_shafts=(), limit: int = MAX_WI
     Parameters
     ----------
     plant : Plant
-        The resolved drivetrain (:func:`~pbmva_exudyn.drivetrain.plant.resolve`).
+        The resolved drivetrain (:func:`~pbmva_exudyn.drivetrain.plant.plant.resolve`).
     order_shaft : str
         Shaft whose revolutions count the orders.
     whole_shafts : sequence of str

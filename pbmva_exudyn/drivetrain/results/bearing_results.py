@@ -1,8 +1,8 @@
 """Bearing forces of a 6-DOF run and their metrics: what the shafts put on the housing.
 
-A :class:`~pbmva_exudyn.drivetrain.results.Result` of the 6-DOF level holds, per bearing (and
+A :class:`~pbmva_exudyn.drivetrain.results.results.Result` of the 6-DOF level holds, per bearing (and
 per magnetic spring, the force of its rotor-stator coupling, the absorber's own transfer path),
-the histories of :data:`~pbmva_exudyn.drivetrain.rigid_builder.FORCE_PARTS`. Here they become
+the histories of :data:`~pbmva_exudyn.drivetrain.build.rigid_builder.FORCE_PARTS`. Here they become
 the radial force ``hypot(Fx, Fy)`` and the axial force, with their mean, peak-to-peak over the
 evaluation window and, for a nominal run, their order amplitudes in the order shaft's angle
 domain (the mesh orders by default, as the contact force's).
@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import components as c
+from ..description import components as c
 
 
 def radial_force(parts: dict) -> np.ndarray:

@@ -62,7 +62,7 @@ class OperatingPoint:
 
 @dataclass(frozen=True)
 class ControllerSettings:
-    """PI speed controller tuning (see :class:`~pbmva_exudyn.drivetrain.components.SpeedController`).
+    """PI speed controller tuning (see :class:`~pbmva_exudyn.drivetrain.description.components.SpeedController`).
 
     Parameters
     ----------
@@ -109,7 +109,7 @@ class SolverSettings:
     Parameters
     ----------
     step : float, optional
-        Fixed step [s]; by default from :func:`pbmva_exudyn.drivetrain.scenarios.choose_step`.
+        Fixed step [s]; by default from :func:`pbmva_exudyn.drivetrain.solve.scenarios.choose_step`.
     steps_per_period : int
         Steps per period of the highest mesh harmonic of interest at top speed [-] (>= 20).
     mesh_harmonics : int
@@ -165,10 +165,10 @@ class SolverSettings:
         nominal run stores its window only; a run-up stores every step.
     progress : bool
         Show a progress bar on stderr (a terminal only) for a run of more than
-        :data:`~pbmva_exudyn.drivetrain.scenarios.PROGRESS_STEPS` steps.
+        :data:`~pbmva_exudyn.drivetrain.solve.scenarios.PROGRESS_STEPS` steps.
     dofs : int
         Kinematic level: 1 (a spin per shaft) or 6 (shafts as rigid bodies on their bearings,
-        :mod:`~pbmva_exudyn.drivetrain.rigid_builder`).
+        :mod:`~pbmva_exudyn.drivetrain.build.rigid_builder`).
     """
 
     step: float | None = None

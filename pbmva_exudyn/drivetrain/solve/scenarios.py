@@ -2,11 +2,11 @@
 
 Both take the plant (gears, inertias, absorbers) and add their drive and load, start from
 static equilibrium, choose the step from the highest frequency of interest, solve, and
-return a :class:`~pbmva_exudyn.drivetrain.results.Result`.
+return a :class:`~pbmva_exudyn.drivetrain.results.results.Result`.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> m = load_model("models/wind_turbine.toml")
 >>> r = nominal(m.drivetrain, m.operating_point, m.controller)
 >>> round(r.metrics()["contact_force_mean_N"] / 33255.6, 3)
@@ -21,16 +21,16 @@ import sys
 import numpy as np
 from tqdm import tqdm
 
-from . import components as c
-from .lateral_model import lateral_model, sixdof_modes
-from .modal import linear_modes
+from ..description import components as c
+from ..plant.lateral_model import lateral_model, sixdof_modes
+from ..plant.modal import linear_modes
 from .order_window import OrderWindowError, nominal_window
 from .periodic_start import periodic_start
-from .plant import resolve
-from .results import Result
-from .rigid_builder import build_level
-from .settings import RPM, ControllerSettings, OperatingPoint, RunupSettings, SolverSettings
-from .statics import static_state
+from ..plant.plant import resolve
+from ..results.results import Result
+from ..build.rigid_builder import build_level
+from ..description.settings import RPM, ControllerSettings, OperatingPoint, RunupSettings, SolverSettings
+from ..plant.statics import static_state
 
 SETTLING_DECAY = math.log(30.0)
 """Transients are taken as decayed after they fell by 30 (ln 30 time constants), from the
@@ -118,7 +118,7 @@ def mesh_frequencies(drivetrain: c.Drivetrain, drive_shaft: str, speed: float) -
 
 def _modes(drivetrain: c.Drivetrain, dofs: int, all_modes: bool = False):
     """The linear modes of the kinematic level ``dofs`` (at 6 DOF those that ring unless ``all_modes``,
-    :func:`~pbmva_exudyn.drivetrain.lateral_model.sixdof_modes`)."""
+    :func:`~pbmva_exudyn.drivetrain.plant.lateral_model.sixdof_modes`)."""
     return sixdof_modes(drivetrain, all_modes) if dofs == 6 else linear_modes(drivetrain)
 
 
@@ -167,7 +167,7 @@ def settling_time(drivetrain: c.Drivetrain, drive_shaft: str, dofs: int = 1) -> 
     """Time for the free drivetrain's vibration modes to decay by :data:`SETTLING_DECAY` [s].
 
     The nominal scenario starts close to its periodic steady state
-    (:func:`~pbmva_exudyn.drivetrain.periodic_start.periodic_start`), so only a second-order
+    (:func:`~pbmva_exudyn.drivetrain.solve.periodic_start.periodic_start`), so only a second-order
     transient is left to settle, and the drive's controller mode is hardly excited. The modes
     are those of the free drivetrain: holding the drive shaft, as a stiff drive would, adds
     a mode that the 5 Hz controller does not have (on the wind-turbine pair a 153 Hz slow-
@@ -256,8 +256,8 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
     revolutions : int, optional
         Whole revolutions of ``order_shaft`` in the evaluation window [-]. By default the fewest that hold
         whole cycles of every mesh order and whole revolutions of ``whole_shafts``
-        (:func:`~pbmva_exudyn.drivetrain.order_window.nominal_window`: one for a single stage; orders that
-        would need more than :data:`~pbmva_exudyn.drivetrain.order_window.MAX_WINDOW_REVOLUTIONS` are left
+        (:func:`~pbmva_exudyn.drivetrain.solve.order_window.nominal_window`: one for a single stage; orders that
+        would need more than :data:`~pbmva_exudyn.drivetrain.solve.order_window.MAX_WINDOW_REVOLUTIONS` are left
         unresolved, and their metrics say so). The order analysis starts :data:`ORDER_MARGIN` of a
         revolution earlier.
     order_shaft : str, optional
@@ -265,7 +265,7 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
     whole_shafts : sequence of str
         Shafts that must turn whole revolutions in the window too (an absorber's shaft).
     settle_time : float, optional
-        Time before the window [s]; by default :func:`~pbmva_exudyn.drivetrain.scenarios.settling_time`.
+        Time before the window [s]; by default :func:`~pbmva_exudyn.drivetrain.solve.scenarios.settling_time`.
     end_time : float, optional
         Simulated time [s]; by default settle time + window. The window is the last
         ``revolutions`` revolutions before ``end_time``.

@@ -5,7 +5,7 @@
 stiffnesses and inertias and nothing overflows later. :func:`check_table` applies a table of
 the schema, and every problem is one :class:`InputFileError` (a :class:`ModelFileError` for
 model files) naming the file, the key and the value. The loading itself is
-:mod:`pbmva_exudyn.drivetrain.model_file`.
+:mod:`pbmva_exudyn.drivetrain.files.model_file`.
 
 Example
 -------
@@ -22,9 +22,9 @@ import re
 import reprlib
 from dataclasses import dataclass
 
-from . import components as c
-from .planetary import MEMBERS
-from ..gears.mesh_stiffness import CONTACT_RATIO_RANGE
+from ..description import components as c
+from ..description.planetary import MEMBERS
+from ...gears.mesh_stiffness import CONTACT_RATIO_RANGE
 
 class _Missing:
     """The type of :data:`MISSING`: one object, in every process (an error crosses process pools)."""

@@ -1,13 +1,13 @@
-"""The meshes of a drivetrain resolved into :class:`~pbmva_exudyn.drivetrain.gear_pair.MeshParameters`.
+"""The meshes of a drivetrain resolved into :class:`~pbmva_exudyn.drivetrain.plant.gear_pair.MeshParameters`.
 
-:func:`resolve_mesh` turns a :class:`~pbmva_exudyn.drivetrain.components.GearMesh` into the base
+:func:`resolve_mesh` turns a :class:`~pbmva_exudyn.drivetrain.description.components.GearMesh` into the base
 radii, ISO 6336 average stiffness, contact and overlap ratios and damping of its pair;
 :func:`resolve_stage` the 2N planet meshes of a planetary stage; :func:`resolve_meshes` all of a
-drivetrain's. :func:`~pbmva_exudyn.drivetrain.plant.resolve` keeps their result per description.
+drivetrain's. :func:`~pbmva_exudyn.drivetrain.plant.plant.resolve` keeps their result per description.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> dt = load_model("models/wind_turbine.toml").drivetrain
 >>> p = resolve_mesh(dt, dt.of_type(GearMesh)[0])
 >>> round(p.contact_ratio, 4)
@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import math
 
-from ..gears import geometry, internal, iso6336
-from .components import Drivetrain, GearMesh, PlanetaryStage
+from ...gears import geometry, internal, iso6336
+from ..description.components import Drivetrain, GearMesh, PlanetaryStage
 from .gear_pair import MeshParameters
 
 
@@ -66,7 +66,7 @@ def resolve_mesh(drivetrain: Drivetrain, mesh: GearMesh, include_absorbers: bool
 
 
 def resolve_stage(drivetrain: Drivetrain, stage: PlanetaryStage, include_absorbers: bool = True) -> list:
-    """The 2N planet meshes of a planetary stage (see :mod:`pbmva_exudyn.drivetrain.planetary`).
+    """The 2N planet meshes of a planetary stage (see :mod:`pbmva_exudyn.drivetrain.description.planetary`).
 
     Sun-planet meshes take ISO 6336 of the external pair, ring-planet meshes of the internal
     pair (:func:`pbmva_exudyn.gears.internal.iso_mesh_stiffness`); ``equivalent_mass`` takes all

@@ -1,7 +1,7 @@
 """Drivetrain elements and the :class:`Drivetrain` graph that holds them.
 
-The drives and loads (:mod:`pbmva_exudyn.drivetrain.drives`) and the absorber elements
-(:mod:`pbmva_exudyn.drivetrain.absorber_elements`) live in modules of their own and are named here too,
+The drives and loads (:mod:`pbmva_exudyn.drivetrain.description.drives`) and the absorber elements
+(:mod:`pbmva_exudyn.drivetrain.description.absorber_elements`) live in modules of their own and are named here too,
 so that every element of a description is ``components.X``.
 
 Everything here is a plain, frozen dataclass in SI units: no exudyn inside. A shaft is a
@@ -34,7 +34,7 @@ from .absorber_elements import ActiveRippleCancellation, MagneticSpring, TunedMa
 from .bearings import Bearing
 from .drives import LoadTorque, SpeedController, SpeedProfile, SpeedSource
 from .planetary import PlanetaryStage
-from ..gears.geometry import GearGeometry
+from ...gears.geometry import GearGeometry
 
 
 @dataclass(frozen=True)
@@ -66,7 +66,7 @@ class Gear:
         Blank inertia [kg m^2]; by default from the geometry (solid disc of pitch radius).
     position : float
         Axial position of the gear's mid-plane on its shaft [m] (the 6-DOF level; the axis of
-        :class:`~pbmva_exudyn.drivetrain.bearings.Bearing` positions).
+        :class:`~pbmva_exudyn.drivetrain.description.bearings.Bearing` positions).
     """
 
     name: str

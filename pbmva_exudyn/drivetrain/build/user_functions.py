@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import math
 
-from . import components as c
-from ..gears.mesh_stiffness import Ops, symbolic_ops
-from .gear_pair import MeshParameters
+from ..description import components as c
+from ...gears.mesh_stiffness import Ops, symbolic_ops
+from ..plant.gear_pair import MeshParameters
 
 
 class Kit:

@@ -34,8 +34,8 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 
-from ..gears import geometry, internal
-from ..gears.geometry import GearGeometry
+from ...gears import geometry, internal
+from ...gears.geometry import GearGeometry
 
 MEMBERS = ("sun", "ring", "carrier")
 """The coaxial members of a stage."""
@@ -110,7 +110,7 @@ class PlanetaryStage:
         default equal spacing ``2 pi (n - 1) / N``.
     damping_ratio : float
         Mesh damping ratio of the sun-planet meshes [-], read on the two gear bodies as for
-        :class:`~pbmva_exudyn.drivetrain.components.GearMesh`'s ``"gear_pair"`` basis.
+        :class:`~pbmva_exudyn.drivetrain.description.components.GearMesh`'s ``"gear_pair"`` basis.
     ring_damping_ratio : float, optional
         Of the ring-planet meshes [-]; default ``damping_ratio``.
     theoretical_factor, blank_factor : float

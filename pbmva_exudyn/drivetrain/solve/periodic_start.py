@@ -14,8 +14,8 @@ depend on the order in which a study evaluates designs.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
->>> from pbmva_exudyn.drivetrain.scenarios import nominal_drivetrain
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.solve.scenarios import nominal_drivetrain
 >>> m = load_model("models/wind_turbine.toml")
 >>> dt, gains = nominal_drivetrain(m.drivetrain, m.operating_point, m.controller)
 >>> start = periodic_start(dt, "fast", m.operating_point.speed, (gains["kp_Nms_per_rad"], gains["ki_Nm_per_rad"]))
@@ -30,11 +30,10 @@ import math
 
 import numpy as np
 
-from . import components as c
-from .builder import InitialState
-from .modal import linear_model
-from .plant import resolve
-from .statics import static_state
+from ..description import components as c
+from ..plant.modal import linear_model
+from ..plant.plant import resolve
+from ..plant.statics import InitialState, static_state
 
 HARMONICS = 12
 """Mesh-stiffness harmonics in the start [-]: the ripple's 12th harmonic is 0.3 % of its first

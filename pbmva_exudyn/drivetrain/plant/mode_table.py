@@ -1,6 +1,6 @@
 """The linear modes of a drivetrain as a table: frequencies, damping and the shafts each mode moves.
 
-:func:`~pbmva_exudyn.drivetrain.modal.linear_modes` gives the damped eigenvalues; an engineer
+:func:`~pbmva_exudyn.drivetrain.plant.modal.linear_modes` gives the damped eigenvalues; an engineer
 also wants to know what each mode *is*. The undamped mode shapes of ``K phi = omega^2 M phi``
 give each coordinate's share of the mode's kinetic energy (``J_i phi_i^2``, summing to 1) and
 each mesh's and shaft spring's share of its strain energy; a mode is named by the shafts that
@@ -8,7 +8,7 @@ carry most of its kinetic energy and the element that stores most of its strain 
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> table = mode_table(load_model("models/wind_turbine.toml").drivetrain)
 >>> [round(m.natural_frequency) for m in table.modes]  # rigid-body mode, mesh mode [Hz]
 [0, 348]
@@ -24,7 +24,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
-from . import components as c
+from ..description import components as c
 from .modal import linear_model, state_eigen
 from .plant import resolve
 

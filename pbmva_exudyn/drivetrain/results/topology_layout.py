@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .components import (ActiveRippleCancellation, Drivetrain, Gear, GearMesh, Inertia, LoadTorque, MagneticSpring,
-                         ShaftSpring, SpeedController, SpeedSource, TunedMassDamper)
-from .settings import RPM, OperatingPoint
+from ..description.components import (ActiveRippleCancellation, Drivetrain, Gear, GearMesh, Inertia, LoadTorque,
+                                      MagneticSpring, ShaftSpring, SpeedController, SpeedSource, TunedMassDamper)
+from ..description.settings import RPM, OperatingPoint
 
 # Lengths of the drawing are in units of the mean pitch radius of the gears, so that gears
 # of any size come out at a readable scale; labels are measured in the same unit.

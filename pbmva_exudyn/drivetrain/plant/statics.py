@@ -7,8 +7,8 @@ over a revolution and are left to the controller.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
->>> from pbmva_exudyn.drivetrain.scenarios import nominal_drivetrain
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.solve.scenarios import nominal_drivetrain
 >>> m = load_model("models/wind_turbine.toml")
 >>> dt, _ = nominal_drivetrain(m.drivetrain, m.operating_point, m.controller)
 >>> state = static_state(dt, "fast", m.operating_point.speed)
@@ -18,11 +18,21 @@ Example
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
-from . import components as c
-from .builder import InitialState
+from ..description import components as c
 from .plant import resolve
+
+
+@dataclass
+class InitialState:
+    """Angles [rad], speeds [rad/s] of every shaft and the static torque of each drive [Nm]."""
+
+    angles: dict
+    speeds: dict
+    drive_torques: dict = field(default_factory=dict)
 
 
 def static_state(drivetrain: c.Drivetrain, drive_shaft: str, speed: float, time: float = 0.0,

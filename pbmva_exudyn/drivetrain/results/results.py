@@ -2,8 +2,8 @@
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
->>> from pbmva_exudyn.drivetrain.scenarios import nominal
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.solve.scenarios import nominal
 >>> m = load_model("models/wind_turbine.toml")
 >>> r = nominal(m.drivetrain, m.operating_point, m.controller)
 >>> sorted(r.metrics())[2:5]
@@ -16,13 +16,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import components as c
-from ..files import write_json
+from ..description import components as c
+from ...files import write_json
 from .bearing_results import bearing_metrics
-from .gear_pair import MeshParameters
-from .plant import resolve
-from .result_files import load_result, save_result
-from ..signals.extremes import vertex_extremes
+from ..plant.gear_pair import MeshParameters
+from ..plant.plant import resolve
+from ..files.result_files import load_result, save_result
+from ...signals.extremes import vertex_extremes
 
 
 @dataclass
@@ -60,7 +60,7 @@ class Result:
         is the window's start, not 0).
     bearing_force : dict
         Per bearing and magnetic-spring coupling, the force histories on the housing (the 6-DOF
-        level, see :mod:`~pbmva_exudyn.drivetrain.bearing_results`); empty at the torsional level.
+        level, see :mod:`~pbmva_exudyn.drivetrain.results.bearing_results`); empty at the torsional level.
     """
 
     scenario: str
@@ -83,7 +83,7 @@ class Result:
 
     @classmethod
     def from_raw(cls, raw, system, scenario, drive_shaft, window, settings) -> Result:
-        """Derive forces and torques from a :class:`~pbmva_exudyn.drivetrain.builder.RawSolution`."""
+        """Derive forces and torques from a :class:`~pbmva_exudyn.drivetrain.build.builder.RawSolution`."""
         dt: c.Drivetrain = system.drivetrain
         t, q, w = raw.time, raw.angles, raw.speeds
         force, te, torque = {}, {}, {}
@@ -136,7 +136,7 @@ class Result:
 
     def switch_forces(self, mesh: str | None = None) -> np.ndarray:
         """Contact force on both sides of the stiffness jumps inside the window [N]
-        (see :meth:`~pbmva_exudyn.drivetrain.gear_pair.MeshParameters.switch_forces`)."""
+        (see :meth:`~pbmva_exudyn.drivetrain.plant.gear_pair.MeshParameters.switch_forces`)."""
         p = next(m for m in self.meshes if m.name == (mesh or self.mesh.name))
         k = self.in_window()
         return p.switch_forces(self.time[k], {s: self.angles[s][k] for s in p.shafts},
@@ -155,7 +155,7 @@ class Result:
         OrderSpectrum
             Sine convention: the signal holds ``amplitude sin(order theta + phase)``.
         """
-        from ..signals.order_analysis import order_amplitudes
+        from ...signals.order_analysis import order_amplitudes
 
         k = self._analysis_samples()
         shaft = shaft or self.drive_shaft
@@ -283,7 +283,8 @@ class Result:
         write_json(path, self.summary())
 
     def save(self, path):
-        """Save the result to reload it (atomic write; no pickle): see :mod:`~pbmva_exudyn.drivetrain.result_files`.
+        """Save the result to reload it (atomic write; no pickle): see
+        :mod:`~pbmva_exudyn.drivetrain.files.result_files`.
 
         Parameters
         ----------
@@ -296,8 +297,8 @@ class Result:
         Example
         -------
         >>> import tempfile
-        >>> from pbmva_exudyn.drivetrain.model_file import load_model
-        >>> from pbmva_exudyn.drivetrain.scenarios import nominal
+        >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+        >>> from pbmva_exudyn.drivetrain.solve.scenarios import nominal
         >>> m = load_model("wind_turbine")
         >>> r = nominal(m.drivetrain, m.operating_point, m.controller)
         >>> path = tempfile.mkdtemp() + "/nominal.npz"

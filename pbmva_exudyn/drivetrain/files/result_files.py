@@ -1,4 +1,4 @@
-"""Result files: a :class:`~pbmva_exudyn.drivetrain.results.Result` saved and loaded, no pickle.
+"""Result files: a :class:`~pbmva_exudyn.drivetrain.results.results.Result` saved and loaded, no pickle.
 
 A result file is an NPZ: every time history under its ``kind/name`` key (``time``,
 ``angles/fast``, ``contact_force/stage``, ...) and, as the 0-d string array ``header``, the
@@ -11,13 +11,13 @@ state and the package versions. A path ending in ``.json`` keeps the document al
 metrics a regression test compares, a few kB.
 
 Loading rebuilds the description's frozen dataclasses and its meshes with
-:func:`~pbmva_exudyn.drivetrain.mesh_resolution.resolve_meshes`, with the saved ramp widths put back,
+:func:`~pbmva_exudyn.drivetrain.plant.mesh_resolution.resolve_meshes`, with the saved ramp widths put back,
 so the loaded result's ``metrics()`` are the saved ones, as long as this version resolves the
 meshes as the one that saved them did (a warning says when it does not).
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.model_file import load_model
+>>> from pbmva_exudyn.drivetrain.files.model_file import load_model
 >>> dt = load_model("wind_turbine").drivetrain
 >>> decode_description(encode_description(dt)) == dt
 True
@@ -37,13 +37,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import components as c
-from ..file_format import document, parse_document, read_json, reading
-from ..files import write_atomic, write_json
-from ..gears.geometry import GearGeometry
-from .builder import InitialState
-from .mesh_resolution import resolve_meshes
-from .lateral_model import lateral_mesh
+from ..description import components as c
+from ...file_format import document, parse_document, read_json, reading
+from ...files import write_atomic, write_json
+from ...gears.geometry import GearGeometry
+from ..plant.mesh_resolution import resolve_meshes
+from ..plant.lateral_model import lateral_mesh
+from ..plant.statics import InitialState
 
 UNITS = {"time": "s", "angles": "rad", "speeds": "rad/s", "contact_force": "N", "transmission_error": "m",
          "transmitted_torque": "Nm", "drive_torque": "Nm", "load_torque": "Nm", "absorber_torque": "Nm",
@@ -113,7 +113,7 @@ def drivetrain_hash(drivetrain: c.Drivetrain) -> str:
 
 
 def mesh_metrics(result) -> dict:
-    """Mesh name -> :meth:`~pbmva_exudyn.drivetrain.results.Result.metrics` of that mesh."""
+    """Mesh name -> :meth:`~pbmva_exudyn.drivetrain.results.results.Result.metrics` of that mesh."""
     return {p.name: result.metrics(p.name) for p in result.meshes}
 
 
@@ -171,7 +171,7 @@ def read_result_document(path) -> dict:
 
 
 def load_result(path) -> dict:
-    """The fields of the :class:`~pbmva_exudyn.drivetrain.results.Result` saved in an NPZ.
+    """The fields of the :class:`~pbmva_exudyn.drivetrain.results.results.Result` saved in an NPZ.
 
     Raises
     ------

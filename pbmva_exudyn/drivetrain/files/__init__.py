@@ -1,0 +1,1 @@
+"""Model files (the TOML schema and its reader) and saved results (headed NPZ and JSON)."""
