@@ -271,7 +271,7 @@ def cmd_sweep(args):
 
 def cmd_reproduce(args):
     """The paper study in one command, on the shipped models."""
-    from .study.paper import reproduce
+    from .study.reproduce.paper import reproduce
 
     reproduce(args.out, quick=args.quick, workers=args.workers, progress=_progress(args), overwrite=args.force)
     return 0

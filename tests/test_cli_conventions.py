@@ -19,7 +19,7 @@ from pbmva_exudyn.cli_commands import _progress
 from pbmva_exudyn.cli_parser import build_parser
 from pbmva_exudyn.drivetrain.results.results import Result
 from pbmva_exudyn.drivetrain.description.settings import SolverSettings
-from pbmva_exudyn.study import paper
+from pbmva_exudyn.study.reproduce import paper
 
 
 def _run(argv, capsys):

@@ -10,15 +10,15 @@ from pbmva_exudyn.analysis import comparison as cmp
 from pbmva_exudyn.analysis import runup as runup_mod
 from pbmva_exudyn.analysis import sweeps
 from pbmva_exudyn.analysis import figures as cplots
-from pbmva_exudyn.study import comparison_sections as study_comparison
-from pbmva_exudyn.study import sweep_sections
+from pbmva_exudyn.study.reproduce import comparison_sections as study_comparison
+from pbmva_exudyn.study.reproduce import sweep_sections
 from pbmva_exudyn.absorbers.designs import PbmvaDesign
 from pbmva_exudyn.cli import main
 from pbmva_exudyn.drivetrain.files.model_file import load_model
-from pbmva_exudyn.study.report import Report
+from pbmva_exudyn.study.reproduce.report import Report
 from pbmva_exudyn.files import write_json
 from pbmva_exudyn.drivetrain.description.settings import RPM, RunupSettings
-from pbmva_exudyn.study.paper import StudyContext
+from pbmva_exudyn.study.reproduce.paper import StudyContext
 from pbmva_exudyn.absorbers.systems import SYSTEM_NAMES, ActiveSettings, named_systems
 
 # The 25+50+75 PBMVA of the Table 3 study, optimization.optimize(model, combinations="all",

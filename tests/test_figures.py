@@ -20,7 +20,7 @@ from pbmva_exudyn.drivetrain.results import plots  # noqa: E402
 from pbmva_exudyn.drivetrain.solve import scenarios  # noqa: E402
 from pbmva_exudyn.drivetrain.files.model_file import load_model  # noqa: E402
 from pbmva_exudyn.drivetrain.plant.modal import linear_modes  # noqa: E402
-from pbmva_exudyn.study.report import Report, anchor  # noqa: E402
+from pbmva_exudyn.study.reproduce.report import Report, anchor  # noqa: E402
 
 SYSTEMS = ("original", "pbmva", "pbmva_active", "tmd", "tmd_paper")
 SPEEDS = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0)

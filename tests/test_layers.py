@@ -9,15 +9,16 @@ LAYERS = [
     ("pbmva_exudyn.version", "pbmva_exudyn.files", "pbmva_exudyn.parallel",
      "pbmva_exudyn.file_format", "pbmva_exudyn.cluster"),  # versions, files, executors, file headers, dask
     ("pbmva_exudyn.gears", "pbmva_exudyn.signals"),  # gear numbers, angle-domain signal processing
+    ("pbmva_exudyn.drivetrain",),  # the layer's docstring
     ("pbmva_exudyn.drivetrain.description",),  # what the user describes
     ("pbmva_exudyn.drivetrain.plant",),  # resolved numbers, statics, linear modes
     ("pbmva_exudyn.drivetrain.build", "pbmva_exudyn.drivetrain.files"),  # the exudyn system; model and result files
     ("pbmva_exudyn.drivetrain.results",),  # the result object, metrics, plots, topology
     ("pbmva_exudyn.drivetrain.solve",),  # scenarios, start state, window, step check
-    ("pbmva_exudyn.drivetrain",),  # the layer's docstring
     ("pbmva_exudyn.absorbers",),  # PBMVA and TMD design, the named systems
     ("pbmva_exudyn.analysis",),  # sweeps, run-ups, comparisons and their figures
-    ("pbmva_exudyn.study", "pbmva_exudyn.testing"),  # the paper study, design study, commands' studies, report, checks
+    ("pbmva_exudyn.study", "pbmva_exudyn.testing"),  # design and map studies, the commands' studies, checks
+    ("pbmva_exudyn.study.reproduce",),  # the paper study's sections and its report
     ("pbmva_exudyn.cli", "pbmva_exudyn.cli_commands", "pbmva_exudyn.cli_parser",
      "pbmva_exudyn.__main__"),  # the command line
 ]
@@ -35,10 +36,11 @@ def _modules():
 
 
 def _layer(module):
-    for i, prefixes in enumerate(LAYERS):
-        if any(module == p or module.startswith(p + ".") for p in prefixes):
-            return i
-    raise AssertionError(f"{module} is in no layer of the rule")
+    """The layer of the longest prefix that names the module: a sub-package may stand above its parent."""
+    matches = [(len(p), i) for i, prefixes in enumerate(LAYERS) for p in prefixes
+               if module == p or module.startswith(p + ".")]
+    assert matches, f"{module} is in no layer of the rule"
+    return max(matches)[1]
 
 
 def _imports(name, path):

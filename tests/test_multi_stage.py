@@ -15,7 +15,7 @@ from pbmva_exudyn.drivetrain.files.model_file import load_model
 from pbmva_exudyn.drivetrain.plant.plant import resolve
 from pbmva_exudyn.drivetrain.solve.scenarios import nominal
 from pbmva_exudyn.drivetrain.description.settings import SolverSettings
-from pbmva_exudyn.study.helical_study import helical_variant
+from pbmva_exudyn.study.reproduce.helical_study import helical_variant
 
 TWO_STAGE = """
 [model]
@@ -240,7 +240,7 @@ def test_the_helical_variant_keeps_the_transverse_geometry():
 
 
 def test_the_helical_study_reports_each_angle_and_its_verdict(tmp_path):
-    from pbmva_exudyn.study.helical_study import helical_study, verdict
+    from pbmva_exudyn.study.reproduce.helical_study import helical_study, verdict
 
     rows = helical_study(tmp_path, helix_angles=(0.0, 30.0), budget=4, workers=1, progress=False,
                          configurations=((25,),))

@@ -20,7 +20,7 @@ from pbmva_exudyn.drivetrain.plant.plant import resolve
 from pbmva_exudyn.drivetrain.solve.scenarios import nominal, nominal_drivetrain
 from pbmva_exudyn.drivetrain.plant.statics import static_state
 from pbmva_exudyn.gears.internal import ring_tip_radius
-from pbmva_exudyn.study.nrel_study import KISSSOFT  # mesh -> c', c_gamma_alpha [N/(mm um)], eps_alpha as printed
+from pbmva_exudyn.study.reproduce.nrel_study import KISSSOFT  # mesh -> c', c_gamma_alpha [N/(mm um)], eps_alpha
 
 MODEL = load_model("models/nrel_5mw_gearbox.toml")
 DT = MODEL.drivetrain

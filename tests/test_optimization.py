@@ -20,7 +20,7 @@ from pbmva_exudyn.absorbers.hot_start import hot_start
 from pbmva_exudyn.drivetrain.files.model_file import load_model
 from pbmva_exudyn.absorbers.design_options import OptionError, configurations
 from pbmva_exudyn.absorbers.optimization import DEFAULT_BUDGET, optimize
-from pbmva_exudyn.study.table3 import PAPER_DESIGNS
+from pbmva_exudyn.study.reproduce.table3 import PAPER_DESIGNS
 
 
 @pytest.fixture(scope="module")

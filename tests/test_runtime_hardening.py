@@ -21,7 +21,7 @@ from pbmva_exudyn.drivetrain.solve import scenarios
 from pbmva_exudyn.drivetrain.build.builder import SolverError
 from pbmva_exudyn.drivetrain.files.model_file import load_model
 from pbmva_exudyn.files import LOCK_NAME, FolderInUse, JsonLines, folder_lock, write_atomic
-from pbmva_exudyn.study import paper
+from pbmva_exudyn.study.reproduce import paper
 from pbmva_exudyn.study.design_study import run_design_study
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

@@ -310,7 +310,7 @@ def test_modes_dofs_6_names_each_mode(tmp_path, model):
 def test_transfer_path_share_is_zero_without_coupling_and_grows_with_it(model):
     """The share of the pinion shaft's housing ripple through the magnetic coupling is exactly 0 at zero
     coupling stiffness and, for a coupling far softer than the bearings, grows in proportion to it."""
-    from pbmva_exudyn.study.sixdof_study import ROTOR_POSITION, transfer_path_sweep
+    from pbmva_exudyn.study.reproduce.sixdof_study import ROTOR_POSITION, transfer_path_sweep
 
     spring = c.MagneticSpring("n25", "fast", 1218.0, 25, -1.021, position=ROTOR_POSITION)
     rows = transfer_path_sweep(model, (spring,), factors=(0.0, 1.0, 2.0))
@@ -347,9 +347,9 @@ def test_tmd_ring_runs_at_six_dof(model):
 @pytest.mark.slow
 def test_section_sixdof_writes_its_report(tmp_path):
     """The reproduce section in quick mode: designs, tables, the verdict and the figure."""
-    from pbmva_exudyn.study.paper import StudyContext
-    from pbmva_exudyn.study.report import Report
-    from pbmva_exudyn.study.sixdof_study import section_sixdof
+    from pbmva_exudyn.study.reproduce.paper import StudyContext
+    from pbmva_exudyn.study.reproduce.report import Report
+    from pbmva_exudyn.study.reproduce.sixdof_study import section_sixdof
 
     ctx = StudyContext(tmp_path, True, 1, False, Report("sixdof"), models={})
     section_sixdof(ctx)

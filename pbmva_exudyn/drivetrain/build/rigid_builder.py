@@ -90,7 +90,8 @@ class SixDofSystem(BuiltSystem):
     Raises
     ------
     DrivetrainError
-        For a drivetrain the 6-DOF level cannot build (:func:`~pbmva_exudyn.drivetrain.plant.lateral_model.check_sixdof`).
+        For a drivetrain the 6-DOF level cannot build
+        (:func:`~pbmva_exudyn.drivetrain.plant.lateral_model.check_sixdof`).
     """
 
     def __init__(self, drivetrain: c.Drivetrain, initial: InitialState, formulation: str = "symbolic",

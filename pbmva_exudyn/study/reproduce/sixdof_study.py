@@ -29,12 +29,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..drivetrain.description import components as c
-from ..drivetrain.results.bearing_results import housing_ripple, radial_force
-from ..drivetrain.files.model_file import load_model
-from ..drivetrain.solve.scenarios import nominal, runup
-from ..drivetrain.description.settings import RPM, RunupSettings, SolverSettings
-from ..files import write_json
+from ...drivetrain.description import components as c
+from ...drivetrain.results.bearing_results import housing_ripple, radial_force
+from ...drivetrain.files.model_file import load_model
+from ...drivetrain.solve.scenarios import nominal, runup
+from ...drivetrain.description.settings import RPM, RunupSettings, SolverSettings
+from ...files import write_json
 
 MODEL = "wind_turbine_bearings"
 """The shipped model of the study."""
@@ -58,8 +58,8 @@ def pbmva_designs(model, out, springs=None, budget: int | None = None, workers=N
     25+50+75 design on the 6-DOF model (in ``out/design_6dof``, its rotors at the shaft's origin while it
     designs: the couplings' stiffness moves the contact force by tenths of a percent, see the sweep).
     """
-    from ..absorbers.designs import load_absorber
-    from .design_study import run_design_study
+    from ...absorbers.designs import load_absorber
+    from ..design_study import run_design_study
 
     designs = {}
     for name, dofs in (("pbmva_1dof", 1), ("pbmva_6dof", 6)):
@@ -241,7 +241,7 @@ def plot_sixdof(data, path):
     """Bearing ripple original vs PBMVA, the run-up's bearing ripple, and the transfer path's share."""
     from matplotlib.figure import Figure
 
-    from ..drivetrain.results.plots import save_figure
+    from ...drivetrain.results.plots import save_figure
 
     fig = Figure(figsize=(13, 3.8), layout="constrained")
     axes = fig.subplots(1, 3)

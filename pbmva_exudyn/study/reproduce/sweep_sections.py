@@ -9,15 +9,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis import comparison as cmp
-from . import comparison_setup as setup
-from ..analysis import sweeps
-from ..analysis import figures as cplots
-from ..absorbers.designs import DEN_HARTOG
-from ..drivetrain.plant.modal import linear_modes
-from ..files import write_json
-from ..drivetrain.description.settings import RPM
-from ..absorbers.systems import PAPER_TMD_VARIANT, tmd_peak_amplification
+from ...analysis import comparison as cmp
+from .. import comparison_setup as setup
+from ...analysis import sweeps
+from ...analysis import figures as cplots
+from ...absorbers.designs import DEN_HARTOG
+from ...drivetrain.plant.modal import linear_modes
+from ...files import write_json
+from ...drivetrain.description.settings import RPM
+from ...absorbers.systems import PAPER_TMD_VARIANT, tmd_peak_amplification
 
 
 def section_sweep_comparison(ctx):

@@ -15,10 +15,10 @@ Example
 
 from __future__ import annotations
 
-from ..drivetrain.plant.mode_table import mode_table
-from ..drivetrain.plant.plant import resolve
-from ..drivetrain.solve.scenarios import nominal
-from ..files import write_json
+from ...drivetrain.plant.mode_table import mode_table
+from ...drivetrain.plant.plant import resolve
+from ...drivetrain.solve.scenarios import nominal
+from ...files import write_json
 
 MODEL = "nrel_5mw_gearbox"
 
@@ -52,7 +52,7 @@ def stiffness_rows(drivetrain) -> list:
 
 def section_nrel(ctx):
     """The NREL 5 MW gearbox: ISO 6336 against KISSsoft, torsional modes against the published ones, a nominal run."""
-    from ..drivetrain.files.model_file import load_model
+    from ...drivetrain.files.model_file import load_model
 
     model = load_model(MODEL)
     dt = model.drivetrain

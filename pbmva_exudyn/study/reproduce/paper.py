@@ -16,13 +16,13 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..version import __version__
-from ..drivetrain.files.model_file import load_model
+from ...version import __version__
+from ...drivetrain.files.model_file import load_model
 from .report import Report
-from ..analysis.sweeps import check_workers
-from ..files import folder_lock, write_atomic, write_json
+from ...analysis.sweeps import check_workers
+from ...files import folder_lock, write_atomic, write_json
 from .comparison_sections import SECTIONS as COMPARISON_SECTIONS
-from .map_study import SECTIONS as MAP_SECTIONS
+from ..map_study import SECTIONS as MAP_SECTIONS
 from .sweep_sections import SECTIONS as SWEEP_SECTIONS
 from .helical_study import section_helical
 from .nrel_study import section_nrel
@@ -62,7 +62,7 @@ def _fmt(value, digits=4):
 
 def section_topology(ctx: StudyContext):
     """The drivetrain graphs of both models."""
-    from ..drivetrain.results.topology import plot_topology
+    from ...drivetrain.results.topology import plot_topology
 
     ctx.report.heading("Drivetrains of the models")
     for name in ("reference_gear_pair", "wind_turbine"):
@@ -74,9 +74,9 @@ def section_topology(ctx: StudyContext):
 
 def section_stiffness(ctx: StudyContext):
     """Fig. 3 and the ISO 6336 numbers of both pairs."""
-    from ..drivetrain.description.components import Gear
-    from ..drivetrain.plant.mesh_resolution import resolve_meshes
-    from ..drivetrain.results.plots import plot_mesh_stiffness
+    from ...drivetrain.description.components import Gear
+    from ...drivetrain.plant.mesh_resolution import resolve_meshes
+    from ...drivetrain.results.plots import plot_mesh_stiffness
 
     ctx.report.heading("Gear mesh stiffness (paper eq. 4, Fig. 3, Table 2)")
     rows = []
@@ -103,9 +103,9 @@ def section_stiffness(ctx: StudyContext):
 
 def section_fig5_runup(ctx: StudyContext):
     """Fig. 5: contact force of the wind-turbine pair, speed source ramp 0-1250 rpm."""
-    from ..drivetrain.solve import scenarios
-    from ..drivetrain.plant.modal import linear_modes
-    from ..drivetrain.description.settings import RPM, RunupSettings
+    from ...drivetrain.solve import scenarios
+    from ...drivetrain.plant.modal import linear_modes
+    from ...drivetrain.description.settings import RPM, RunupSettings
 
     model = ctx.models["wind_turbine"]
     runup = model.runup if not ctx.quick else RunupSettings(model.runup.end_speed, ramp_time=1.5)
@@ -138,7 +138,7 @@ def section_fig5_runup(ctx: StudyContext):
 
 def section_nominal(ctx: StudyContext):
     """The nominal point (paper Fig. 7 virtual experiment) of the original system."""
-    from ..drivetrain.solve import scenarios
+    from ...drivetrain.solve import scenarios
 
     model = ctx.models["wind_turbine"]
     result = scenarios.nominal(model.drivetrain, model.operating_point, model.controller)
@@ -166,7 +166,7 @@ def section_nominal(ctx: StudyContext):
 
 def section_tmd(ctx: StudyContext):
     """The Den Hartog TMD beside the paper's values."""
-    from ..absorbers.designs import tmd_summary
+    from ...absorbers.designs import tmd_summary
 
     s = tmd_summary(ctx.models["wind_turbine"])
     write_json(ctx.path("tmd.json"), s)

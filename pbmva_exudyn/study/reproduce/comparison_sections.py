@@ -1,6 +1,6 @@
 """``pbmva reproduce`` sections of the validation (paper sec. 4, Figs. 8c, 9).
 
-Each ``section_*`` takes the :class:`~pbmva_exudyn.study.paper.StudyContext`, writes its files into
+Each ``section_*`` takes the :class:`~pbmva_exudyn.study.reproduce.paper.StudyContext`, writes its files into
 ``ctx.out`` and adds its headings, tables, statements and figures to ``ctx.report``. They
 read the PBMVA from ``ctx.results["pbmva_springs"]`` (a list of
 :class:`~pbmva_exudyn.drivetrain.description.components.MagneticSpring`, put there by the design study); without it
@@ -16,7 +16,7 @@ Files: ``comparison_systems.json``; ``fig8c_validation_resonance.png/.svg``;
 
 Example
 -------
->>> from pbmva_exudyn.study.paper import SECTIONS
+>>> from pbmva_exudyn.study.reproduce.paper import SECTIONS
 >>> SECTIONS += study_comparison.SECTIONS  # doctest: +SKIP
 """
 
@@ -26,20 +26,20 @@ import dataclasses
 
 import numpy as np
 
-from ..analysis import comparison as cmp
-from . import comparison_setup as setup
-from ..analysis import runup as runup_mod
-from ..analysis import figures as cplots
-from ..drivetrain.solve import scenarios
-from ..absorbers.designs import DEN_HARTOG, tmd_for_model
-from ..drivetrain.description.components import GearMesh, MagneticSpring
-from ..drivetrain.plant.mesh_resolution import resolve_meshes
-from ..drivetrain.plant.modal import linear_modes
-from .design_study import resonance_speed_rpm
-from ..drivetrain.results.plots import ZOOM_MESH_PERIODS, plot_comparison, save_figure
-from ..files import write_json
-from ..drivetrain.description.settings import RPM, RunupSettings
-from ..absorbers.systems import PAPER_TMD_VARIANT, ActiveSettings, active_definition, tmd_peak_amplification
+from ...analysis import comparison as cmp
+from .. import comparison_setup as setup
+from ...analysis import runup as runup_mod
+from ...analysis import figures as cplots
+from ...drivetrain.solve import scenarios
+from ...absorbers.designs import DEN_HARTOG, tmd_for_model
+from ...drivetrain.description.components import GearMesh, MagneticSpring
+from ...drivetrain.plant.mesh_resolution import resolve_meshes
+from ...drivetrain.plant.modal import linear_modes
+from ..design_study import resonance_speed_rpm
+from ...drivetrain.results.plots import ZOOM_MESH_PERIODS, plot_comparison, save_figure
+from ...files import write_json
+from ...drivetrain.description.settings import RPM, RunupSettings
+from ...absorbers.systems import PAPER_TMD_VARIANT, ActiveSettings, active_definition, tmd_peak_amplification
 
 
 def section_comparison_systems(ctx):

@@ -19,8 +19,8 @@ import math
 
 import numpy as np
 
-from .design_study import PAPER_TABLE3
-from ..drivetrain.plant.mesh_resolution import resolve_meshes
+from ..design_study import PAPER_TABLE3
+from ...drivetrain.plant.mesh_resolution import resolve_meshes
 
 PAPER_DESIGNS = {(25,): ((1237,), (3.718,)), (50,): ((1787,), (0.8349,)), (75,): ((2402,), (3.9468,)),
                  (25, 50): ((1094, 1107), (3.15, 3.23)), (50, 75): ((0, 2120), (3.56, 3.24)),
@@ -98,9 +98,9 @@ TABLE_HEADER = ["orders", "A [Nm]", "paper A [Nm] (row-wise)", "phi [rad]", "hot
 
 def section_table3(ctx):
     """Table 3: PBMVA designs over the seven order combinations at the nominal point."""
-    from ..absorbers.designs import load_absorber
-    from .design_study import run_design_study
-    from ..drivetrain.files.model_file import load_model
+    from ...absorbers.designs import load_absorber
+    from ..design_study import run_design_study
+    from ...drivetrain.files.model_file import load_model
 
     model = ctx.models["wind_turbine"]
     budget = 30 if ctx.quick else None

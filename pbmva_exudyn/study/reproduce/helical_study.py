@@ -21,10 +21,10 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from ..drivetrain.description import components as c
-from ..drivetrain.plant.mesh_resolution import resolve_meshes
-from ..drivetrain.files.model_file import load_model
-from ..files import write_json
+from ...drivetrain.description import components as c
+from ...drivetrain.plant.mesh_resolution import resolve_meshes
+from ...drivetrain.files.model_file import load_model
+from ...files import write_json
 
 HELIX_ANGLES_DEG = (0.0, 10.0, 20.0, 30.0)
 """Helix angles of the study [deg]."""
@@ -87,7 +87,7 @@ def helical_study(out, helix_angles=HELIX_ANGLES_DEG, budget: int | None = None,
     """
     from pathlib import Path
 
-    from .design_study import run_design_study
+    from ..design_study import run_design_study
 
     out = Path(out)
     model = load_model("wind_turbine") if model is None else model
@@ -114,7 +114,7 @@ def plot_helical(rows, path):
     """Original p2p and PBMVA reduction (relative, absolute) against the helix angle."""
     from matplotlib.figure import Figure
 
-    from ..drivetrain.results.plots import save_figure
+    from ...drivetrain.results.plots import save_figure
 
     fig = Figure(figsize=(12, 3.6), layout="constrained")
     axes = fig.subplots(1, 3)
