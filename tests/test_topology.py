@@ -183,3 +183,92 @@ def test_bad_path_and_operating_point_are_refused():
         plot_topology(drivetrain, path="topology.pdf")
     with pytest.raises(ValueError, match="load shaft 'rotor' is not a shaft"):
         plot_topology(drivetrain, operating_point=OperatingPoint("fast", 100.0, "rotor", 1.0))
+
+
+def ring_fixed_stage(**changes):
+    """A planetary stage on its own between two shafts, ring fixed, sun in, carrier out (after
+    the module example of drivetrain.description.planetary)."""
+    from pbmva_exudyn.drivetrain.description.planetary import PlanetaryStage
+
+    g = lambda z: GearGeometry(z, 0.01, 0.1)  # noqa: E731
+    fields = dict(planets=3, fixed="ring", driving="sun", sun_shaft="sun", carrier_shaft="carrier",
+                  carrier_inertia=10.0, ring_inertia=2.0)
+    fields.update(changes)
+    stage = PlanetaryStage("stage", g(21), g(18), g(57), **fields)
+    return c.Drivetrain("planetary", (c.Inertia("motor", stage.sun_shaft or "ring", 1.0), stage)), stage
+
+
+def test_nrel_draws_both_planetary_stages_and_one_connected_graph(tmp_path):
+    from pbmva_exudyn.drivetrain.results.topology_layout import MAX_WIDTH
+
+    drivetrain, op = shipped("nrel_5mw_gearbox")
+    fig = plot_topology(drivetrain, path=tmp_path / "nrel.png", operating_point=op)
+    title = fig.axes[0].get_title()
+    assert title == "nrel_5mw_gearbox: 14 shafts, 13 meshes (2 planetary stages), drive shaft generator"
+    for stage in ("stage1", "stage2"):
+        assert {f"gear:{stage}.sun", f"planet:{stage}", f"planet:{stage}:below", f"ring:{stage}",
+                f"carrier:{stage}", f"fixed:{stage}.ring"} <= set(a.get_gid() for a in fig.axes[0].get_children())
+        assert len(gids(fig, "stage_mesh")) == 4
+    # every shaft but the planets has its line and label; the planets one label per stage
+    assert sorted(texts(fig, "shaft_label")) == sorted(s for s in drivetrain.shafts if ".planet" not in s)
+    planet_labels = texts(fig, "planet_label")
+    assert planet_labels["stage1"].startswith("stage1.planet1-3\nz 17, speed × -0.02381\n")
+    assert overlaps(fig) == []
+    # readable at the default size: folded into rows at full label size, not shrunk to one long line
+    assert fig.get_figwidth() <= MAX_WIDTH and len(gids(fig, "wrap")) == 2
+    assert {t.get_fontsize() for t in fig.axes[0].texts} == {8.0}
+
+
+def test_a_stage_is_drawn_in_section_with_touching_pitch_circles():
+    drivetrain, stage = ring_fixed_stage()
+    fig = plot_topology(drivetrain)
+    patches = {p.get_gid(): p for p in fig.axes[0].patches}
+    sun, planet, ring = (patches[k] for k in ("gear:stage.sun", "planet:stage", "ring:stage"))
+    scale = sun.get_height() / (2 * (stage.centre_distance - stage.planet.pitch_radius))
+    # the planet touches the sun at its top and the ring at the planet's top
+    assert planet.get_y() == pytest.approx(sun.get_y() + sun.get_height())
+    assert ring.get_y() == pytest.approx(planet.get_y() + planet.get_height())
+    assert planet.get_height() == pytest.approx(2 * stage.planet.pitch_radius * scale)
+    assert "planetary: 5 shafts, 6 meshes (1 planetary stage), reference shaft sun" == fig.axes[0].get_title()
+    assert texts(fig, "shaft_label")["carrier"] == f"carrier\nspeed × {1 / (1 + 57 / 21):.4g}"
+    assert overlaps(fig) == []
+
+
+@pytest.mark.parametrize("fixed, driving, shafts", [("carrier", "sun", {"sun_shaft": "sun", "ring_shaft": "ring",
+                                                                       "carrier_shaft": None}),
+                                                    ("sun", "ring", {"sun_shaft": None, "ring_shaft": "ring",
+                                                                     "carrier_shaft": "carrier"})])
+def test_any_member_may_be_the_fixed_one(fixed, driving, shafts):
+    drivetrain, stage = ring_fixed_stage(fixed=fixed, driving=driving, **shafts)
+    fig = plot_topology(drivetrain)
+    assert gids(fig, "fixed") == [f"fixed:stage.{fixed}"]
+    assert gids(fig, "ring_bracket") == ["ring_bracket:stage"]
+    assert "not connected" not in fig.axes[0].get_title() and overlaps(fig) == []
+
+
+def test_the_graph_lists_every_planet_mesh_and_the_components():
+    from pbmva_exudyn.drivetrain.results.topology import topology_graph
+
+    drivetrain, op = shipped("nrel_5mw_gearbox")
+    graph = topology_graph(drivetrain, op)
+    assert len(graph["meshes"]) == 13 and len({m["name"] for m in graph["meshes"]}) == 13
+    assert sum(m["kind"] == "sun" for m in graph["meshes"]) == 6
+    assert graph["connected_components"] == [drivetrain.shafts]
+    assert graph["speed_ratios"]["rotor"] == pytest.approx(1 / 96.354, rel=1e-4)
+    # the drawing's walk and the graph agree on what is loose
+    loose = topology_graph(three_stage())
+    assert loose["connected_components"] == [["s0", "s1", "s2", "s3", "s4"], ["x", "y"]]
+    assert loose["speed_ratios"] is None
+
+
+def test_draw_json_from_the_command_line(tmp_path):
+    import json
+
+    from pbmva_exudyn.cli import main
+
+    out = tmp_path / "graph.json"
+    assert main(["draw", "nrel_5mw_gearbox", "--json", str(out)]) == 0
+    graph = json.loads(out.read_text())
+    assert len(graph["meshes"]) == 13 and len(graph["connected_components"]) == 1
+    assert not list(tmp_path.glob("*.png"))
+    assert main(["draw", "nrel_5mw_gearbox"]) == 2

@@ -24,12 +24,14 @@ import numpy as np
 
 from ...files import check_figure_path
 from ..description.components import (Drivetrain, Gear, GearMesh, Inertia, ShaftSpring)
+from ..description.planetary import PlanetaryStage
 from ..description.settings import OperatingPoint
 
 # Lengths of the drawing are in units of the mean pitch radius of the gears, so that gears
 # of any size come out at a readable scale; labels are measured in the same unit.
-from .topology_layout import (ABSORBERS, BAR, BOX, FONT, INCH_PER_UNIT, KINDS, LABELS, MARK, MAX_WIDTH, PAD,
-                              SPRING, TOOTH, Arrow, Layout, drive_arrows)
+from .topology_layout import (ABSORBERS, BAR, BOX, FONT, GROUND, INCH_PER_UNIT, KINDS, LABELS, MARGIN, MARK,
+                              MAX_WIDTH, PAD, PLANET_BAR, RIM, SPRING, TOOTH, Arrow, Layout, StagePlace,
+                              connected_components, drive_arrows)
 
 
 def _zigzag(p0, p1, teeth: int = 4, amplitude: float = TOOTH, length: float = 0.6 * SPRING) -> np.ndarray:
@@ -61,7 +63,11 @@ def _handles(kinds) -> list:
                "shaft_spring": Line2D([], [], ls="none", marker=Path(_zigzag((-1, 0), (1, 0), 3, 0.5, 1.2)), ms=18,
                                       color="k", fillstyle="none"),
                **{kind: marker(kind, symbol) for kind, symbol in ABSORBERS.values()},
-               "drive": marker("drive", r"$\circlearrowleft$", 11), "load": marker("load", r"$\circlearrowright$", 11)}
+               "drive": marker("drive", r"$\circlearrowleft$", 11), "load": marker("load", r"$\circlearrowright$", 11),
+               "planet": Patch(fc=KINDS["planet"][1], ec="k"), "ring": Patch(fc=KINDS["ring"][1], ec="k"),
+               "carrier": Line2D([], [], color=KINDS["carrier"][1], lw=1.5),
+               "fixed": Patch(fc="white", ec=KINDS["fixed"][1], hatch="////"),
+               "wrap": Line2D([], [], color=KINDS["wrap"][1], lw=1.2, ls=(0, (4, 2)))}
     for kind, proxy in proxies.items():
         proxy.set_label(KINDS[kind][0])
     return [proxies[k] for k in KINDS if k in kinds]
@@ -132,6 +138,59 @@ def _draw(ax, layout: Layout, font: float):
         (x, y), along = (np.add(p0, p1) / 2), p0[1] == p1[1]
         label(x + (0 if along else TOOTH + PAD), y + (MARK / 2 + PAD if along else 0), LABELS[ShaftSpring](spring),
               f"shaft_spring_label:{spring.name}", ha="center" if along else "left", va="bottom" if along else "center")
+    for place in layout.stages.values():
+        _draw_stage(ax, place, label, font)
+    for i, corners in enumerate(layout.wraps):
+        x, y = zip(*corners)
+        ax.plot(x, y, color=KINDS["wrap"][1], lw=1.2, ls=(0, (4, 2)), zorder=1, gid=f"wrap:{i}")
+
+
+def _draw_stage(ax, place: StagePlace, label, font: float):
+    """Draw a planetary stage in section: sun, a planet above and below the axis on the carrier's
+    axles, the ring, the bracket of a turning ring, the hatched ground of the fixed member, and the
+    pitch points of the sun-planet and ring-planet meshes."""
+    from matplotlib.patches import Rectangle
+
+    stage, x, y = place.stage, place.x, place.y
+    name = stage.name
+
+    def bar(y0, height, gid, kind="gear", width=BAR):
+        ax.add_patch(Rectangle((x - width / 2, y0), width, height, fc=KINDS[kind][1], ec="k", lw=0.6, zorder=2,
+                               gid=gid))
+
+    def ground(x0, y0, width, height):
+        ax.add_patch(Rectangle((x0, y0), width, height, fc="white", ec=KINDS["fixed"][1], lw=0.6, hatch="////",
+                               zorder=2, gid=f"fixed:{name}.{stage.fixed}"))
+
+    bar(y - place.sun, 2 * place.sun, f"gear:{name}.sun")
+    for sign, tag in ((1, ""), (-1, ":below")):
+        bar(y + sign * place.carrier - place.planet, 2 * place.planet, f"planet:{name}{tag}", "planet", PLANET_BAR)
+        bar(y + sign * place.ring + (0 if sign > 0 else -RIM), RIM, f"ring:{name}{tag}", "ring")
+    xc = place.attach("carrier")
+    c = place.carrier
+    ax.plot([x, xc, xc, x], [y + c, y + c, y - c, y - c], color=KINDS["carrier"][1], lw=1.5, zorder=1,
+            solid_joinstyle="miter", gid=f"carrier:{name}")
+    if "ring" in place.side:
+        xr, top = place.attach("ring"), place.ring + RIM
+        edge = x + place.side["ring"] * BAR / 2
+        ax.plot([edge, xr, xr, edge], [y + top, y + top, y - top, y - top], color=KINDS["ring"][1], lw=1.5,
+                zorder=1, gid=f"ring_bracket:{name}")
+    if stage.fixed == "ring":
+        for sign in (1, -1):
+            ground(x - BAR, y + sign * (place.ring + RIM) - (GROUND if sign < 0 else 0), 2 * BAR, GROUND)
+    elif stage.fixed == "carrier":
+        ground(xc - GROUND, y - MARK / 2, 2 * GROUND, MARK)
+    else:
+        ground(x + (BAR / 2 if place.labels > 0 else -BAR / 2 - 2 * GROUND), y - MARK / 2, 2 * GROUND, MARK)
+    side, ha = place.labels, "left" if place.labels > 0 else "right"
+    for kind, radius in (("sun", place.sun), ("ring", place.ring)):
+        ax.plot([x, x], [y + radius, y - radius], ls="none", marker="o", ms=5 * font / FONT,
+                color=KINDS["mesh"][1], mec="k", mew=0.5, zorder=4, gid=f"stage_mesh:{name}.{kind}-planet")
+        label(x + side * (PLANET_BAR / 2 + PAD), y + radius, place.texts[kind],
+              f"mesh_label:{name}.{kind}-planet", ha=ha, va="center")
+    label(x + side * (PLANET_BAR / 2 + PAD), y + c, place.texts["planet"], f"planet_label:{name}", ha=ha, va="center")
+    label(x, y + place.ring + RIM + GROUND + PAD, place.texts["stage"], f"stage_label:{name}", ha="center",
+          va="bottom")
 
 
 def _count(n: int, word: str, plural: str) -> str:
@@ -190,10 +249,13 @@ def plot_topology(drivetrain: Drivetrain, path=None, ax=None, operating_point: O
     drive = operating_point.drive_shaft if operating_point else (drives or drivetrain.shafts)[0]
     layout = Layout(drivetrain, arrows, drive, operating_point)
     x0, x1, y0, y1 = layout.box
-    margin = 0.3
+    margin = MARGIN
     width, height = x1 - x0 + 2 * margin, y1 - y0 + 2 * margin
+    meshes = len(drivetrain.of_type(GearMesh)) + sum(2 * st.planets for st in drivetrain.of_type(PlanetaryStage))
+    stages = len(drivetrain.of_type(PlanetaryStage))
+    in_stages = f" ({_count(stages, 'planetary stage', 'planetary stages')})" if stages else ""
     title = (f"{drivetrain.name}: {_count(len(drivetrain.shafts), 'shaft', 'shafts')}, "
-             f"{_count(len(drivetrain.of_type(GearMesh)), 'mesh', 'meshes')}, "
+             f"{_count(meshes, 'mesh', 'meshes')}{in_stages}, "
              f"{'drive' if drives or operating_point else 'reference'} shaft {drive}")
     apart = [s for s in drivetrain.shafts if layout.root[s] != drive]
     if apart:
@@ -225,12 +287,70 @@ def plot_topology(drivetrain: Drivetrain, path=None, ax=None, operating_point: O
     return fig
 
 
+def topology_graph(drivetrain: Drivetrain, operating_point: OperatingPoint | None = None) -> dict:
+    """The graph that :func:`plot_topology` draws, as plain data (``pbmva draw --json``).
+
+    Parameters
+    ----------
+    drivetrain : Drivetrain
+    operating_point : OperatingPoint, optional
+        Sets the drive shaft (default the first shaft) whose speed the ratios are over.
+
+    Returns
+    -------
+    dict
+        ``shafts`` (names), ``meshes`` (every mesh, each planet's sun-planet and ring-planet mesh
+        too: name, stage or None, kind ``"external"``, ``"sun"`` or ``"ring"``, driver and driven
+        shaft, the shafts it couples, teeth), ``shaft_springs``, ``planetary_stages``,
+        ``connected_components`` (a list of shaft lists, the drive shaft's first) and
+        ``speed_ratios`` over the drive shaft [-] (None if some shaft is not connected to it);
+        a fixed member's mesh has no driven shaft (None).
+
+    Examples
+    --------
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+    >>> model = load_model("nrel_5mw_gearbox")
+    >>> graph = topology_graph(model.drivetrain, model.operating_point)
+    >>> len(graph["meshes"]), len(graph["connected_components"]), graph["meshes"][1]["name"]
+    (13, 1, 'stage1.sun-planet1')
+    >>> [m["name"] for m in graph["meshes"] if m["stage"] is None]
+    ['stage3']
+    """
+    dt = drivetrain
+    drive = operating_point.drive_shaft if operating_point else dt.shafts[0]
+    meshes, stages = [], []
+    for e in dt.elements:
+        if isinstance(e, GearMesh):
+            a, b = dt[e.driver], dt[e.driven]
+            meshes.append({"name": e.name, "stage": None, "kind": "external", "driver_shaft": a.shaft,
+                           "driven_shaft": b.shaft, "shafts": [a.shaft, b.shaft],
+                           "teeth": [a.geometry.teeth, b.geometry.teeth]})
+        elif isinstance(e, PlanetaryStage):
+            stages.append({"name": e.name, "planets": e.planets, "fixed": e.fixed, "driving": e.driving,
+                           "members": {m: e.member_shaft(m) for m in ("sun", "ring", "carrier")},
+                           "planet_shafts": list(e.planet_shafts),
+                           "teeth": {"sun": e.sun.teeth, "planet": e.planet.teeth, "ring": e.ring.teeth}})
+            meshes += [{"name": m["name"], "stage": e.name, "kind": m["kind"], "driver_shaft": m["driver_shaft"],
+                        "driven_shaft": m["reference_shaft"], "shafts": list(m["shafts"]),
+                        "teeth": [e.planet.teeth, getattr(e, m["kind"]).teeth]} for m in e.mesh_layouts()]
+    components = connected_components(dt)
+    components.sort(key=lambda c: drive not in c)
+    return {"model": dt.name, "drive_shaft": drive, "shafts": dt.shafts, "meshes": meshes,
+            "shaft_springs": [{"name": s.name, "shafts": [s.shaft_a, s.shaft_b],
+                               "stiffness_Nm_per_rad": s.stiffness} for s in dt.of_type(ShaftSpring)],
+            "planetary_stages": stages, "connected_components": components,
+            "speed_ratios": dt.speed_ratios(drive) if len(components) == 1 else None}
+
+
 def _kinds(layout: Layout) -> set:
     """The symbol kinds the drawing of ``layout`` has."""
     dt = layout.dt
     kinds = {"shaft"} | {a.kind for a in layout.arrows} | {ABSORBERS[type(e)][0] for e in dt.of_type(*ABSORBERS)}
-    present = {"gear": dt.of_type(Gear), "inertia": dt.of_type(Inertia), "shaft_spring": dt.of_type(ShaftSpring),
-               "mesh": layout.touching, "mesh_apart": len(dt.of_type(GearMesh)) > len(layout.touching)}
+    present = {"gear": dt.of_type(Gear) or layout.stages, "inertia": dt.of_type(Inertia),
+               "shaft_spring": dt.of_type(ShaftSpring), "mesh": layout.touching or layout.stages,
+               "mesh_apart": len(dt.of_type(GearMesh)) > len(layout.touching),
+               "planet": layout.stages, "ring": layout.stages, "carrier": layout.stages, "fixed": layout.stages,
+               "wrap": layout.wraps}
     return kinds | {kind for kind, drawn in present.items() if drawn}
 
 

@@ -5,14 +5,15 @@ gear, inertia, absorber, drive and load on its shaft, and the sizes of the drawi
 
 from __future__ import annotations
 
+import dataclasses
 import functools
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..description.components import (ActiveRippleCancellation, Drivetrain, Gear, GearMesh, Inertia, LoadTorque,
                                       MagneticSpring, ShaftSpring, SpeedController, SpeedSource, TunedMassDamper)
+from ..description.planetary import PlanetaryStage
 from ..description.settings import RPM, OperatingPoint
 
 # Lengths of the drawing are in units of the mean pitch radius of the gears, so that gears
@@ -29,6 +30,11 @@ MARK = 0.5  # height of an absorber marker or a drive or load arrow [unit]
 SPRING = 1.2  # length of a zig-zag spring [unit]
 TOOTH = 0.18  # height of a zig-zag's teeth [unit]
 OFFSET = 2.5  # level step to a shaft drawn apart from its neighbour [unit]
+RIM = 0.2  # radial thickness of a ring gear [unit]
+PLANET_BAR = 1.6 * BAR  # width of a planet's bar, wider than the sun's and ring's to tell them apart [unit]
+GROUND = 0.15  # thickness of the hatched ground of a fixed member [unit]
+MARGIN = 0.3  # around the drawing [unit]
+ROW_GAP = 0.8  # between the rows of a drawing folded to fit MAX_WIDTH [unit]
 
 KINDS = {  # kind: legend entry, colour
     "shaft": ("shaft: name, speed / drive speed", "0.4"),
@@ -37,6 +43,11 @@ KINDS = {  # kind: legend entry, colour
     "mesh": ("gear mesh (pitch point)", "tab:red"),
     "mesh_apart": ("gear mesh (gears drawn apart)", "tab:red"),
     "shaft_spring": ("shaft spring", "k"),
+    "planet": ("planet gear: above and below the sun", "#9ecae1"),
+    "ring": ("ring gear", "#08306b"),
+    "carrier": ("planet carrier", "0.15"),
+    "fixed": ("fixed member (ground)", "k"),
+    "wrap": ("shaft continued in the next row", "0.4"),
     "magnetic_spring": ("magnetic spring (PBMVA)", "tab:purple"),
     "active": ("active ripple cancellation", "tab:olive"),
     "tmd": ("tuned mass damper", "tab:orange"),
@@ -56,6 +67,39 @@ LABELS = {
     SpeedController: lambda e: f"{e.name}\nPI {e.profile.max_speed / RPM:.4g} rpm",
     LoadTorque: lambda e: f"{e.name}\n{e.torque:.6g} Nm",
 }
+
+
+def connected_components(drivetrain: Drivetrain) -> list[list[str]]:
+    """The shafts joined by meshes, shaft springs and planetary stages, one list per group, each in
+    the drivetrain's shaft order, the groups in the order of their first shaft.
+
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+    >>> connected_components(load_model("two_stage_gearbox").drivetrain)
+    [['input', 'middle', 'output', 'motor']]
+    """
+    group = {s: s for s in drivetrain.shafts}
+
+    def find(s):
+        while group[s] != s:
+            s = group[s]
+        return s
+
+    def join(shafts):
+        roots = [find(s) for s in shafts]
+        for r in roots[1:]:
+            group[r] = roots[0]
+
+    for e in drivetrain.elements:
+        if isinstance(e, GearMesh):
+            join([drivetrain[e.driver].shaft, drivetrain[e.driven].shaft])
+        elif isinstance(e, ShaftSpring):
+            join([e.shaft_a, e.shaft_b])
+        elif isinstance(e, PlanetaryStage):
+            join(e.coordinates)
+    components = {}
+    for s in drivetrain.shafts:
+        components.setdefault(find(s), []).append(s)
+    return list(components.values())
 
 
 @dataclass(frozen=True)
@@ -97,6 +141,34 @@ def drive_arrows(drivetrain: Drivetrain, operating_point: OperatingPoint | None)
     return arrows
 
 
+@dataclass(frozen=True)
+class StagePlace:
+    """Where a planetary stage is drawn [unit]: its gears at ``x`` on the axis ``y`` in section, a
+    planet above and one below the axis; each member's shaft line meets the stage ``reach`` from
+    ``x`` on its ``side`` (-1 left, +1 right)."""
+
+    stage: PlanetaryStage
+    x: float
+    y: float
+    sun: float  # radii of the sun, a planet, the planet centres and the ring's pitch circle
+    planet: float
+    carrier: float
+    side: dict  # member: side; a fixed ring has none
+    reach: dict  # member: distance from x of where its shaft line meets the stage
+    labels: int  # side of the planet and mesh labels
+    texts: dict  # "planet", "sun", "ring" (the meshes), "stage": label text
+    member_of: dict  # shaft: member
+    right: float  # x where the stage's slot ends
+
+    @property
+    def ring(self) -> float:
+        return self.carrier + self.planet
+
+    def attach(self, member: str) -> float:
+        """x where a member's shaft line meets the stage."""
+        return self.x + self.side[member] * self.reach[member]
+
+
 class Layout:
     """Where everything goes [unit]: shafts on levels along the power flow, elements in slots.
 
@@ -113,24 +185,98 @@ class Layout:
     def __init__(self, drivetrain: Drivetrain, arrows: list[Arrow], drive: str, operating_point=None):
         self.dt, self.arrows, self.drive, self.op = drivetrain, arrows, drive, operating_point
         gears = drivetrain.of_type(Gear)
-        self.unit = float(np.mean([g.geometry.pitch_radius for g in gears])) if gears else 1.0
+        radii = [g.geometry.pitch_radius for g in gears] + [g.pitch_radius for st in drivetrain.of_type(PlanetaryStage)
+                                                             for g in (st.sun, st.planet, st.ring)]
+        self.unit = float(np.mean(radii)) if radii else 1.0
         self.level, self.span, self.ratio, self.root = {}, {}, {}, {}
         self.shaft_label, self.label_x = {}, {}  # shaft: text, x of its label
         self.items = []  # (element or arrow, x, y) of what sits on a shaft
         self.gear_at, self.label_side = {}, {}  # gear: (x, y); side of its label (+1 above, -1 below, 0 right)
         self.touching = {}  # mesh name: pitch point (x, y) of the gears drawn touching
+        self.stages = {}  # planetary stage name: its StagePlace
         self.spring_ends = {}  # spring name: zig-zag ends ((x, y), (x, y)) of the springs laid out with a shaft
-        self.box = [math.inf, -math.inf, math.inf, -math.inf]
+        self.covers = []  # (x0, x1, y0, y1) of everything drawn
+        self.folds = []  # x of the springs where a shaft may go on in a new row below
+        self.wraps = []  # (x, y) corners of the line that carries a shaft from the end of a row to the next
         self.current_root, x = drive, 0.0  # one walk from each root: the drive shaft, then each loose shaft
         for shaft in [drive, *drivetrain.shafts]:
             if shaft not in self.level:
                 self.current_root = shaft
                 x = self._shaft(shaft, 0.0, -1, x, 1.0, None) + 2 * GAP
+        self._fold(MAX_WIDTH / INCH_PER_UNIT - 2 * MARGIN)
+
+    @property
+    def box(self) -> list:
+        """``[x0, x1, y0, y1]`` of the drawn area [unit]."""
+        x0, x1, y0, y1 = zip(*self.covers) if self.covers else ([0.0],) * 4
+        return [min(x0), max(x1), min(y0), max(y1)]
 
     def cover(self, x0, x1, y0, y1):
         """Grow the drawn area to include a rectangle."""
-        b = self.box
-        self.box = [min(b[0], x0), max(b[1], x1), min(b[2], y0), max(b[3], y1)]
+        self.covers.append((x0, x1, y0, y1))
+
+    def _fold(self, width: float):
+        """Break a drawing wider than ``width`` [unit] into rows, one below the other, at shaft
+        springs that nothing else crosses, as text wraps; a line carries the shaft round."""
+        x0, x1 = self.box[:2]
+        if x1 - x0 <= width:
+            return
+        crossing = [c[:2] for c in self.covers] + list(self.span.values())
+        crossing += [sorted((a[0], b[0])) for a, b in self.spring_ends.values()]
+        crossing += [sorted((self.gear_at[m.driver][0], self.gear_at[m.driven][0]))
+                     for m in self.dt.of_type(GearMesh) if m.name not in self.touching]
+        free = sorted((f, y) for f, y in self.folds if not any(a < f - 1e-9 and b > f + 1e-9 for a, b in crossing))
+        folds, start = [], x0
+        while x1 - start > width:
+            fits = [(f, y) for f, y in free if start < f <= start + width]
+            later = [(f, y) for f, y in free if f > start]
+            if not (fits or later):
+                break
+            folds.append(fits[-1] if fits else later[0])
+            start = folds[-1][0]
+        if not folds:
+            return
+        starts = [x0] + [f for f, _ in folds]
+
+        def row(x0_, x1_=None):  # of a point, or of a segment by its middle
+            middle = x0_ if x1_ is None else (x0_ + x1_) / 2
+            return sum(f <= middle for f in starts[1:])
+
+        rows = [[c for c in self.covers if row(*c[:2]) == r] for r in range(len(starts))]
+        shift, bottom = [0.0], min(c[2] for c in rows[0])
+        for covers in rows[1:]:
+            shift.append(bottom - ROW_GAP - max(c[3] for c in covers))
+            bottom = shift[-1] + min(c[2] for c in covers)
+
+        def move(x, y, r):
+            return x - starts[r] + x0, y + shift[r]
+
+        for shaft, (a, b) in list(self.span.items()):
+            r = row(a, b)
+            self.span[shaft] = (move(a, 0, r)[0], move(b, 0, r)[0])
+            self.label_x[shaft] = move(self.label_x[shaft], 0, r)[0]
+            self.level[shaft] += shift[r]
+        self.items = [(item, *move(x, y, row(x))) for item, x, y in self.items]
+        for store in (self.gear_at, self.touching):
+            store.update({k: move(*v, row(v[0])) for k, v in store.items()})
+        for name, (a, b) in self.spring_ends.items():
+            r = row(a[0], b[0])
+            self.spring_ends[name] = (move(*a, r), move(*b, r))
+        for name, place in self.stages.items():
+            r = row(place.x)
+            x, y = move(place.x, place.y, r)
+            self.stages[name] = dataclasses.replace(place, x=x, y=y, right=place.right - place.x + x)
+            for p in place.stage.planet_shafts:
+                self.level[p] += shift[r]
+        for r, (f, y) in enumerate(folds, start=1):
+            end, y_end = move(f, y, r - 1)
+            mid = shift[r - 1] + min(c[2] for c in rows[r - 1]) - ROW_GAP / 2
+            y_start = y + shift[r]
+            self.wraps.append([(end, y_end), (end + GAP, y_end), (end + GAP, mid), (x0 - GAP, mid),
+                               (x0 - GAP, y_start), (x0, y_start)])
+        self.covers = [(*(c[i] - starts[r] + x0 for i in (0, 1)), c[2] + shift[r], c[3] + shift[r])
+                       for r, covers in enumerate(rows) for c in covers]
+        self.cover(x0 - GAP, x0, *self.box[2:])
 
     def radius(self, gear: Gear) -> float:
         return gear.geometry.pitch_radius / self.unit
@@ -223,12 +369,15 @@ class Layout:
             if plans[g.name]["children"]:
                 cursor = self._gear(g, plans[g.name], y, growth, cursor)
                 line_end = self.gear_at[g.name][0] + BAR
+        # a planetary stage the shaft enters goes on along the line; then every spring hangs off it
+        stage = next((st for st in self.dt.of_type(PlanetaryStage) if st.name not in self.stages
+                      and shaft in [st.member_shaft(m) for m in st.free_members]), None)
         onward = None
         for s in self.dt.of_type(ShaftSpring):
             other = s.shaft_b if s.shaft_a == shaft else s.shaft_a if s.shaft_b == shaft else None
             if other is None or other in self.level:
                 continue
-            if onward is None:  # the first goes on along the shaft, after everything else on it
+            if onward is None and stage is None:  # the first goes on along the shaft, after everything else on it
                 onward = (s, other)
                 continue
             # the others hang off the shaft on levels of their own, joined by a vertical zig-zag
@@ -240,18 +389,75 @@ class Layout:
             end = self._shaft(other, level, growth, cursor + TOOTH + PAD + w + GAP, ratio, None)
             self.span[other] = (cursor, self.span[other][1])
             cursor = end
+        if stage is not None:
+            place = self._stage(stage, shaft, y, cursor)
+            self.span[shaft] = (start, place.attach(place.member_of[shaft]))
+            other = next(stage.member_shaft(m) for m in stage.free_members if stage.member_shaft(m) != shaft)
+            if other in self.level:  # reached meanwhile on another path: the stage closes a loop
+                return place.right
+            end = self._shaft(other, y, growth, place.right, self.ratio[other], None)
+            self.span[other] = (place.attach(place.member_of[other]), self.span[other][1])
+            return end
         self.span[shaft] = (start, line_end)
         if onward is None:
             return cursor
         s, other = onward
         w, h = text_size(LABELS[ShaftSpring](s))
         width = max(SPRING, w)
+        self.folds.append((line_end, y))
         self.spring_ends[s.name] = ((line_end, y), (line_end + width, y))
         self.cover(line_end, line_end + width, y, y + MARK / 2 + PAD + h)
         # the shaft goes on from the spring; its elements start right of all that is drawn
         end = self._shaft(other, y, growth, max(cursor, line_end + width), ratio, None)
         self.span[other] = (line_end + width, self.span[other][1])
         return end
+
+    def _stage(self, stage: PlanetaryStage, shaft: str, y: float, cursor: float) -> StagePlace:
+        """Place a planetary stage that ``shaft`` enters after ``cursor``, with its gears on the axis
+        ``y``; sets the speed ratios of its other shafts and returns the place."""
+        member_of = {stage.member_shaft(m): m for m in stage.free_members}
+        entering = member_of[shaft]
+        side = {entering: -1, next(m for m in stage.free_members if m != entering): 1}
+        # a fixed carrier sits inside the ring's bracket, on the side of the ring's shaft
+        side.setdefault("carrier", side.get("ring"))
+        labels = -side["carrier"]  # the labels stand on the side free of the planet axles
+        planet = stage.planet.pitch_radius / self.unit
+        carrier = stage.centre_distance / self.unit
+        speeds = stage.speed_ratios()
+        for coordinate, speed in speeds.items():
+            self.ratio[coordinate] = self.ratio[shaft] * speed / speeds[shaft]
+        for p in stage.planet_shafts:
+            self.level[p], self.root[p] = y + carrier, self.current_root
+        n = stage.planets
+        texts = {"planet": self._planet_text(stage), "sun": f"sun-planet × {n}", "ring": f"ring-planet × {n}",
+                 "stage": f"{stage.name}: {n} planet{'s' * (n != 1)}, {stage.fixed} fixed\n"
+                          f"sun z {stage.sun.teeth}, planet z {stage.planet.teeth}, ring z {stage.ring.teeth}"}
+        label_w = max(text_size(texts[k])[0] for k in ("planet", "sun", "ring"))
+        reach = {"sun": 0.0, "carrier": PLANET_BAR / 2 + GAP}
+        if "ring" in side:  # outside the labels, or outside the carrier on the carrier's side
+            reach["ring"] = (reach["carrier"] + GAP if side["ring"] == side["carrier"]
+                             else PLANET_BAR / 2 + 2 * PAD + label_w)
+        extent = {s: max([BAR / 2 + 2 * GROUND, text_size(texts["stage"])[0] / 2]
+                         + [reach[m] for m in reach if side.get(m) == s]
+                         + [PLANET_BAR / 2 + PAD + label_w] * (s == labels)) + GAP / 2 for s in (-1, 1)}
+        x = cursor + extent[-1]
+        place = StagePlace(stage, x, y, carrier - planet, planet, carrier, side, reach, labels, texts, member_of,
+                           x + extent[1])
+        self.stages[stage.name] = place
+        outer = carrier + planet + RIM + GROUND
+        self.cover(cursor, place.right, y - outer, y + outer + PAD + text_size(texts["stage"])[1])
+        return place
+
+    def _planet_text(self, stage: PlanetaryStage) -> str:
+        first, n = stage.planet_shafts[0], stage.planets
+        text = f"{first}{f'-{n}' if n > 1 else ''}\nz {stage.planet.teeth}"
+        if self.current_root != self.drive:
+            return text
+        ratio = self.ratio[first]
+        text += f", speed × {ratio:.4g}"
+        if self.op is not None:
+            text += f"\n{self.op.speed_rpm * ratio:.4g} rpm"
+        return text
 
     def _shaft_text(self, shaft: str) -> str:
         if self.current_root != self.drive:
