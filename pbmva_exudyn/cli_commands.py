@@ -279,12 +279,20 @@ def cmd_reproduce(args):
 
 def cmd_draw(args):
     """Draw the drivetrain graph of a model: shafts, gears, meshes, springs, absorbers, drive and load."""
-    from .drivetrain.results.topology import plot_topology
+    from .drivetrain.results.topology import plot_topology, topology_graph
+    from .files import write_json
 
+    if not (args.plot or args.json):
+        raise InputError("draw: give --plot FILE, --json FILE or both")
     model = _load(args)
-    plot_topology(_plant_with_absorber(model, args), path=args.plot, operating_point=model.operating_point)
-    suffix = Path(args.plot).suffix
-    _wrote(*([args.plot] if suffix else [f"{args.plot}.png", f"{args.plot}.svg"]))
+    drivetrain = _plant_with_absorber(model, args)
+    if args.plot:
+        plot_topology(drivetrain, path=args.plot, operating_point=model.operating_point)
+        suffix = Path(args.plot).suffix
+        _wrote(*([args.plot] if suffix else [f"{args.plot}.png", f"{args.plot}.svg"]))
+    if args.json:
+        write_json(args.json, topology_graph(drivetrain, model.operating_point))
+        _wrote(args.json)
     return 0
 
 

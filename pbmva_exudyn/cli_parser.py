@@ -178,7 +178,9 @@ def build_parser(commands: dict) -> Parser:
                 "drive and load (PNG or SVG)")
     model_arg(q)
     absorber_args(q)
-    q.add_argument("--plot", metavar="FILE", required=True, help="the figure (.png, .svg, or no suffix for both)")
+    q.add_argument("--plot", metavar="FILE", help="the figure (.png, .svg, or no suffix for both)")
+    q.add_argument("--json", metavar="FILE", help="the graph as JSON: shafts, meshes (every planet mesh too), "
+                   "shaft springs, planetary stages, connected components, speed ratios")
 
     q = command("tmd", "Den Hartog TMD tuning beside the paper's values")
     model_arg(q)
