@@ -183,6 +183,10 @@ RATIO_TOLERANCE = 1e-9
 paths of a loop must agree to rounding (ratios of tooth numbers), anything more locks the loop."""
 
 
+_SENSE_WORDS = {1: "the same way as", -1: "against"}
+"""How a shaft's sense of rotation relates to another's, in words."""
+
+
 class DrivetrainError(ValueError):
     """A drivetrain graph that cannot be simulated, at one field of one element.
 
@@ -228,7 +232,8 @@ class Drivetrain:
         of the same two gears, an element on a shaft that carries no inertia, a shaft spring
         from a shaft to itself, or a loop of meshes and shaft springs whose speed ratios
         disagree (a shaft spring has ratio 1): such a loop locks, or winds its springs up
-        without end.
+        without end. Its senses of rotation must agree too (an external mesh reverses the
+        sense): the product of the signed ratios round every loop is 1.
     """
 
     name: str
@@ -297,44 +302,65 @@ class Drivetrain:
                     raise DrivetrainError(i, e, name, f"is a planet shaft of stage {planets[getattr(e, name)]!r}")
 
     def _links(self) -> dict:
-        """Shaft -> ``(other shaft, its speed over this shaft's, element index)`` of every mesh and spring."""
+        """Shaft -> ``(other shaft, its speed over this shaft's, its sense over this shaft's, element index)``
+        of every mesh, spring and stage.
+
+        The speed ratio is of the coordinates, each positive in its own shaft's direction of rotation;
+        the sense (+1 or -1) says whether the two turn the same way seen along their parallel axes.
+        Every [[mesh]] is an external pair and reverses the sense; a shaft spring keeps it; a planetary
+        stage's coordinates share one sense, their signed speeds (Willis) carrying its internal ring
+        mesh, which keeps the sense, and its external sun mesh, which reverses it.
+        """
         links = {s: [] for s in self.shafts}
         for i, e in enumerate(self.elements):
             if isinstance(e, GearMesh):
                 a, b = self[e.driver], self[e.driven]
-                ends, ratio = (a.shaft, b.shaft), a.geometry.base_radius / b.geometry.base_radius
+                ends, ratio, sense = (a.shaft, b.shaft), a.geometry.base_radius / b.geometry.base_radius, -1
             elif isinstance(e, ShaftSpring):
-                ends, ratio = (e.shaft_a, e.shaft_b), 1.0
+                ends, ratio, sense = (e.shaft_a, e.shaft_b), 1.0, 1
             elif isinstance(e, PlanetaryStage):
                 # the stage has one degree of freedom: every coordinate linked to its reference member
                 (reference, base), *others = e.speed_ratios().items()
                 for other, speed in others:
-                    links[reference].append((other, speed / base, i))
-                    links[other].append((reference, base / speed, i))
+                    links[reference].append((other, speed / base, 1, i))
+                    links[other].append((reference, base / speed, 1, i))
                 continue
             else:
                 continue
-            links[ends[0]].append((ends[1], ratio, i))
-            links[ends[1]].append((ends[0], 1.0 / ratio, i))
+            links[ends[0]].append((ends[1], ratio, sense, i))
+            links[ends[1]].append((ends[0], 1.0 / ratio, sense, i))
         return links
 
     def _ratios_from(self, reference: str, links: dict) -> dict:
-        """Speed over ``reference``'s of every shaft connected to it, each link checked against the others."""
-        ratios, todo = {reference: 1.0}, [reference]
+        """Speed over ``reference``'s of every shaft connected to it, each link checked against the others.
+
+        A loop closes only if the product of its signed ratios is 1: the sizes of the speed ratios
+        agree one way round and the other, and so do the senses of rotation (three external gears in
+        a triangle have ratios that agree and cannot turn).
+        """
+        ratios, senses, todo = {reference: 1.0}, {reference: 1}, [reference]
         while todo:
             shaft = todo.pop()
-            for other, ratio, i in links[shaft]:
-                speed = ratios[shaft] * ratio
+            for other, ratio, sense, i in links[shaft]:
+                speed, turn = ratios[shaft] * ratio, senses[shaft] * sense
                 if other not in ratios:
-                    ratios[other] = speed
+                    ratios[other], senses[other] = speed, turn
                     todo.append(other)
-                elif not math.isclose(ratios[other], speed, rel_tol=RATIO_TOLERANCE):
-                    element = self.elements[i]
+                    continue
+                element = self.elements[i]
+                if not math.isclose(ratios[other], speed, rel_tol=RATIO_TOLERANCE):
                     raise DrivetrainError(
                         i, element, _loop_field(element),
                         f"closes a loop of meshes and shaft springs whose speed ratios disagree: shaft {other!r} "
                         f"turns at {ratios[other]:.6g} times the speed of {reference!r} one way round and at "
                         f"{speed:.6g} the other (its meshes lock, its springs wind up)")
+                if senses[other] != turn:
+                    raise DrivetrainError(
+                        i, element, _loop_field(element),
+                        f"closes a loop of meshes and shaft springs whose senses of rotation disagree: shaft "
+                        f"{other!r} turns {_SENSE_WORDS[senses[other]]} {reference!r} one way round and "
+                        f"{_SENSE_WORDS[turn]} it the other (an odd number of external meshes round the loop: "
+                        "its gears cannot turn)")
         return ratios
 
     def __getitem__(self, name: str):

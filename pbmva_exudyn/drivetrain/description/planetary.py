@@ -30,6 +30,7 @@ Example
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -176,8 +177,12 @@ class PlanetaryStage:
         except ValueError as err:
             return "ring", str(err)
         if not math.isclose(a_sun, a_ring, rel_tol=CENTRE_DISTANCE_TOLERANCE):
-            return "planet", (f"does not fit: sun-planet working centre distance {a_sun:.9g} m, ring-planet "
-                              f"{a_ring:.9g} m")
+            distances = f"sun-planet working centre distance {a_sun:.9g} m, ring-planet {a_ring:.9g} m"
+            fitting = self._fitting_ring_teeth(a_sun, a_ring)
+            if fitting is not None:
+                # the profile shifts fit another ring: its tooth count is what is off
+                return "ring", f"does not fit the profile shifts ({distances}); a ring of {fitting} teeth does"
+            return "planet", f"does not fit: {distances}"
         if self.planet_angles is not None and len(self.planet_angles) != self.planets:
             return "planet_angles", f"gives {len(self.planet_angles)} angles for {self.planets} planets"
         for psi in self.angles:
@@ -191,9 +196,27 @@ class PlanetaryStage:
         ordered = sorted(a % (2 * math.pi) for a in self.angles)
         gaps = [b - a for a, b in zip(ordered, ordered[1:] + [ordered[0] + 2 * math.pi])]
         if self.planets > 1 and 2 * a_sun * math.sin(min(gaps) / 2) <= 2 * self.planet.tip_radius:
-            return "planets", (f"adjacent planets' tip circles overlap: 2 a sin(gap / 2) = "
-                               f"{2 * a_sun * math.sin(min(gaps) / 2):.6g} m <= d_a,planet = "
-                               f"{2 * self.planet.tip_radius:.6g} m")
+            # the positions are the planets' count's unless the angles are given
+            field = "planets" if self.planet_angles is None else "planet_angles"
+            if math.isclose(min(gaps), 0.0, abs_tol=1e-9):
+                return field, "puts two planets at the same angle"
+            return field, (f"adjacent planets' tip circles overlap: 2 a sin(gap / 2) = "
+                           f"{2 * a_sun * math.sin(min(gaps) / 2):.6g} m <= d_a,planet = "
+                           f"{2 * self.planet.tip_radius:.6g} m")
+        return None
+
+    def _fitting_ring_teeth(self, a_sun, a_ring):
+        """The ring tooth count nearest the given one whose working centre distance with the planet, at
+        the given profile shifts, is the sun-planet's ``a_sun`` [m], or None if none does."""
+        # a ring tooth moves the centre distance by about half a transverse module
+        estimate = self.ring.teeth + 2 * (a_sun - a_ring) / self.ring.transverse_module
+        for teeth in sorted({math.floor(estimate), math.ceil(estimate)}, key=lambda z: abs(z - estimate)):
+            try:
+                ring = dataclasses.replace(self.ring, teeth=teeth)
+                if math.isclose(internal.centre_distance(self.planet, ring), a_sun, rel_tol=CENTRE_DISTANCE_TOLERANCE):
+                    return teeth
+            except ValueError:  # no internal pair with this planet
+                continue
         return None
 
     @property

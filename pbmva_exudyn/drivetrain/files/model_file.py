@@ -181,9 +181,10 @@ def _drivetrain(reader, tables):
             # the stage's fields are geometries and radians: name the file's key and value
             key = _stage_key(err.field, d)
             reader.fail(f"planetary[{i}].{key}", d.get(key, MISSING), err.problem)
-        if kind in ("bearing", "gear"):
+        if kind in ("bearing", "gear", "magnetic_spring"):
             key = _FIELD_KEYS.get(err.field, err.field)
-            reader.fail(f"{kind}[{i}].{key}", d.get(key, err.value), err.problem)
+            # a field left at its default (None: a coupling's stiffness from its torque) is no value of the file
+            reader.fail(f"{kind}[{i}].{key}", d.get(key, MISSING if err.value is None else err.value), err.problem)
         reader.fail(f"{kind}[{i}].{err.field}", err.value, err.problem)
 
 

@@ -156,6 +156,9 @@ def _open_npz(path, arrays: bool):
         raise ValueError(f"{path}: cannot be read: {err.strerror or err}") from None
     except (zipfile.BadZipFile, ValueError) as err:
         raise ValueError(f"{path}: not a result file: {err}") from None
+    except EOFError:
+        # numpy's answer to a file of 0 bytes
+        raise ValueError(f"{path}: not a result file: it is empty (0 bytes)") from None
     if doc is None:
         raise ValueError(f"{path}: header: missing: an NPZ of bare time histories without the JSON header "
                          "cannot be loaded; save with Result.save")

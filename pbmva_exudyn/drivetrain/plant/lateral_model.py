@@ -203,9 +203,10 @@ def check_sixdof(drivetrain: c.Drivetrain):
                                     "with dofs = 1")
     for shaft in _lateral_shafts(drivetrain):
         _, stiffness, _ = _shaft_body(drivetrain, shaft)
-        # rotations in rad against translations in m: a bearing span of a millimetre still counts
-        eigen = np.linalg.eigvalsh(stiffness)
-        if np.min(eigen) <= 1e-12 * max(np.max(eigen), 1e-300):
+        if not _held(stiffness):
+            coupling = _pulling_coupling(drivetrain, shaft)
+            if coupling is not None:
+                raise c.DrivetrainError(*coupling)
             free = [LATERAL[k] for k in range(5) if stiffness[k, k] <= 0] or ["tilt_x", "tilt_y"]
             bearings = [(i, e) for i, e in enumerate(drivetrain.elements) if isinstance(e, c.Bearing)
                         and e.shaft == shaft]
@@ -214,6 +215,32 @@ def check_sixdof(drivetrain: c.Drivetrain):
             raise c.DrivetrainError(index, element, "shaft", f"its bearings do not hold shaft {shaft!r} in "
                                     f"{', '.join(free)}: at 6 DOF a shaft with a gear needs bearings with radial "
                                     "stiffness at two positions (or tilting stiffness) and one with axial stiffness")
+
+
+def _held(stiffness) -> bool:
+    """A shaft's lateral stiffness matrix holds it in all five directions."""
+    # rotations in rad against translations in m: a bearing span of a millimetre still counts
+    eigen = np.linalg.eigvalsh(stiffness)
+    return np.min(eigen) > 1e-12 * max(np.max(eigen), 1e-300)
+
+
+def _pulling_coupling(drivetrain: c.Drivetrain, shaft: str):
+    """``(index, magnetic spring, field, problem)`` of the first magnetic coupling whose negative stiffness
+    pulls a shaft that its bearings alone hold off them, or None."""
+    origin = shaft_origin(drivetrain, shaft)
+    stiffness = sum((b.stiffness_matrix(origin) for b in drivetrain.of_type(c.Bearing) if b.shaft == shaft),
+                    np.zeros((5, 5)))
+    if not _held(stiffness):
+        return None
+    for i, s in enumerate(drivetrain.elements):
+        if isinstance(s, c.MagneticSpring) and s.shaft == shaft:
+            radial, axial = s.coupling_stiffness()
+            stiffness = stiffness + point_matrix(s.position - origin, radial, axial, 0.0)
+            if not _held(stiffness):
+                field, value = ("radial_stiffness", radial) if radial < 0 else ("axial_stiffness", axial)
+                return (i, s, field, f"a coupling stiffness of {value:.6g} N/m pulls shaft {shaft!r} off its bearings, "
+                        "which hold it alone: the magnetic pull must stay below the bearings' stiffness")
+    return None
 
 
 def _lateral_shafts(drivetrain: c.Drivetrain) -> list:
