@@ -8,7 +8,8 @@ import pytest
 from pbmva_exudyn.drivetrain.description import components as c
 from pbmva_exudyn.absorbers.designs import (AbsorberFileError, PbmvaDesign, TmdDesign, load_absorber, read_absorber,
                                     save_absorber, tmd_for_model, tmd_summary, tmd_tuning)
-from pbmva_exudyn.absorbers.magnetic_spring import energy_swing, rotor_inertia, spring_stiffness
+from pbmva_exudyn.absorbers.magnets.geometry import PAPER_GEOMETRY
+from pbmva_exudyn.absorbers.magnets.magnetic_spring import energy_swing, rotor_inertia, spring_stiffness
 from pbmva_exudyn.drivetrain.files.model_file import load_model
 
 
@@ -20,7 +21,7 @@ def model():
 @pytest.fixture
 def pbmva():
     return PbmvaDesign.from_parameters("fast", [25, 50, 75], [1237.0, 1094.0, 300.0], [3.718, -1.2, 0.4],
-                                       aspect_ratio=2.0)
+                                       aspect_ratio=2.0, geometry=PAPER_GEOMETRY)
 
 
 def test_pbmva_round_trip_keeps_design_and_eq11_inertias(tmp_path, pbmva):

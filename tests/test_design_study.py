@@ -9,7 +9,7 @@ from pbmva_exudyn.drivetrain.description.settings import SolverSettings
 
 from pbmva_exudyn.absorbers.designs import load_absorber, read_absorber
 from pbmva_exudyn.study.design_study import PAPER_TABLE3, resonance_speed_rpm, run_design_study
-from pbmva_exudyn.absorbers.magnetic_spring import rotor_inertia
+from pbmva_exudyn.absorbers.magnets.magnetic_spring import rotor_inertia
 from pbmva_exudyn.drivetrain.files.model_file import load_model
 from pbmva_exudyn.drivetrain.solve.scenarios import nominal
 

@@ -3,7 +3,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pbmva_exudyn.absorbers.magnetic_spring import (
+from pbmva_exudyn.absorbers.magnets.geometry import PAPER_GEOMETRY
+from pbmva_exudyn.absorbers.magnets.magnetic_spring import (
     DEFAULT_ASPECT_RATIO,
     MAX_ENERGY_DENSITY,
     NDFEB_DENSITY,
@@ -94,7 +95,7 @@ def test_zero_amplitude_is_no_spring():
 
 
 def test_energy_swing_and_stiffness_from_the_torque_curve():
-    spring = MagneticSpringDesign.from_torque(1237.0, 25, 3.718)
+    spring = MagneticSpringDesign.from_torque(1237.0, 25, 3.718, geometry=PAPER_GEOMETRY)
     theta = np.linspace(0.0, 2 * np.pi, 200001)
     torque = spring.torque(theta)
     # Potential V = -int T dtheta; its swing is the stored energy, -dT/dtheta the stiffness.
@@ -108,7 +109,7 @@ def test_energy_swing_and_stiffness_from_the_torque_curve():
 
 
 def test_design_is_frozen_and_plain():
-    spring = MagneticSpringDesign.from_torque(1094.0, 50.0, 3.15, aspect_ratio=2.0)
+    spring = MagneticSpringDesign.from_torque(1094.0, 50.0, 3.15, aspect_ratio=2.0, geometry=PAPER_GEOMETRY)
     assert isinstance(spring.pole_pairs, int) and spring.pole_pairs == 50
     assert spring.rotor_inertia == rotor_inertia(1094.0, 50, aspect_ratio=2.0)
     with pytest.raises(AttributeError):

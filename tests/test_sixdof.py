@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from pbmva_exudyn.absorbers import magnetic_spring as ms
+from pbmva_exudyn.absorbers.magnets import magnetic_spring as ms
 from pbmva_exudyn.drivetrain.description import components as c
 from pbmva_exudyn.drivetrain.description.absorber_elements import MAGNET_ENERGY_DENSITY
 from pbmva_exudyn.drivetrain.plant.mesh_resolution import resolve_meshes

@@ -21,6 +21,13 @@ import numpy as np
 from . import backends
 from .design_problem import COSTS
 from .hot_start import METHODS
+from ..drivetrain.plant.plant import resolve
+
+HARMONICS = 3
+"""Harmonics of a mesh order a default set of candidate orders holds (the paper's 25, 50, 75)."""
+
+_WHOLE = 1e-9
+"""Relative tolerance of a whole order [-]: speed ratios are products of tooth ratios."""
 
 
 class OptionError(ValueError):
@@ -113,3 +120,75 @@ def check_options(backend, budget, seed, cost, tolerance, workers, max_amplitude
         raise OptionError("speed_rpm", speed_rpm, "must be a finite speed > 0 [rpm]")
     if torque_Nm is not None and not number(torque_Nm, 0.0, False):
         raise OptionError("torque_Nm", torque_Nm, "must be a finite load torque >= 0 [Nm]")
+
+
+def _whole(value) -> bool:
+    return round(value) >= 1 and abs(value - round(value)) <= _WHOLE * value
+
+
+def mesh_orders(plant, shaft: str) -> dict:
+    """Mesh name -> its first order counted per revolution of ``shaft`` [-].
+
+    Example
+    -------
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+    >>> {k: round(v, 3) for k, v in mesh_orders(load_model("models/two_stage_gearbox.toml").drivetrain, "motor").items()}
+    {'stage1': 21.0, 'stage2': 6.333}
+    """
+    ratios = plant.speed_ratios(shaft)
+    return {p.name: p.cycles_per_revolution(ratios) for p in resolve(plant).meshes}
+
+
+def default_orders(plant, shaft: str, mesh: str | None = None, harmonics: int = HARMONICS) -> tuple:
+    """The candidate orders of a mesh on the absorber shaft: its first order and harmonics.
+
+    ``mesh`` by default is the first mesh whose order is whole on ``shaft`` (a spring has a whole
+    number of pole pairs).
+
+    Raises
+    ------
+    OptionError
+        When that order is not whole on ``shaft``; the message names the shafts where it is.
+
+    Example
+    -------
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+    >>> default_orders(load_model("models/two_stage_gearbox.toml").drivetrain, "middle", "stage2")
+    (19, 38, 57)
+    """
+    orders = mesh_orders(plant, shaft)
+    chosen = mesh or next((name for name, o in orders.items() if _whole(o)), None)
+    if chosen is None or not _whole(orders[chosen]):
+        names = [chosen] if chosen else list(orders)
+        where = []
+        for name in names:
+            on = [f"{s} ({round(o)})" for s in plant.shafts if _whole(o := mesh_orders(plant, s)[name])]
+            where.append(f"{name}: {orders[name]:.4g} here, whole on " + (", ".join(on) or "no shaft"))
+        raise OptionError("orders", "(default)", f"no mesh order is whole on the absorber shaft {shaft!r}, so no "
+                          f"spring reaches it ({'; '.join(where)}): give [absorber] orders or move the absorber")
+    first = round(orders[chosen])
+    return tuple(k * first for k in range(1, harmonics + 1))
+
+
+def model_orders(model, mesh: str | None = None) -> tuple:
+    """A model's candidate orders: its ``[absorber] orders``, or :func:`default_orders` without them."""
+    ab = model.absorber
+    return tuple(ab.orders) or default_orders(model.drivetrain, ab.shaft, mesh)
+
+
+def order_warnings(plant, shaft: str, orders) -> list:
+    """One line per requested order that reaches no mesh: no whole multiple of a mesh order on ``shaft``.
+
+    A spring at such an order puts a torque on the shaft that no mesh's ripple has, so it can only
+    add vibration.
+
+    Example
+    -------
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+    >>> order_warnings(load_model("models/two_stage_gearbox.toml").drivetrain, "middle", [17, 19])
+    ["order 17 reaches no mesh of 'two_stage_gearbox' on shaft 'middle' (mesh orders there: stage1 63, stage2 19): its spring can only add vibration"]
+    """
+    first = mesh_orders(plant, shaft)
+    shown = ", ".join(f"{name} {o:.4g}" for name, o in first.items())
+    return [f"order {n} reaches no mesh of {plant.name!r} on shaft {shaft!r} (mesh orders there: {shown}): its spring "
+            "can only add vibration" for n in orders if not any(_whole(n / o) for o in first.values() if o > 0)]

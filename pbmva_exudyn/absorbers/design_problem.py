@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 from ..drivetrain.description import components as c
 from .designs import PbmvaDesign
+from .magnets.geometry import Envelope, MagnetGeometry, envelope_of, geometry_of
 from ..drivetrain.build.builder import SolverError
 from ..drivetrain.plant.plant import resolve
 from ..drivetrain.solve.scenarios import nominal
@@ -56,9 +57,9 @@ class DesignProblem:
     orders : tuple of int
         Candidate orders; every evaluation records the contact-force harmonics at them.
     aspect_ratio : float
-        k_AR of eq. 11 [-].
+        k_AR, axial length over air-gap radius [-].
     include_rotor_inertia : bool
-        Simulate the eq. 11 rotor inertias.
+        Simulate the springs' rotor inertias.
     solver : SolverSettings
     mesh : str, optional
         The mesh whose contact force the design minimises. None: the first mesh of a single stage;
@@ -68,6 +69,10 @@ class DesignProblem:
     original : tuple, optional
         ``(mesh, metrics)`` pairs of the original system, which the worst ratio needs
         (:func:`with_originals` sets them).
+    geometry : MagnetGeometry
+        Cross-section and rotor-inertia variant of the springs.
+    envelope : Envelope
+        The space the springs must fit (:meth:`fit` moves every design inside it).
     """
 
     plant: c.Drivetrain
@@ -80,6 +85,8 @@ class DesignProblem:
     solver: SolverSettings = SolverSettings()
     mesh: str | None = None
     original: tuple = ()
+    geometry: MagnetGeometry = MagnetGeometry()
+    envelope: Envelope = Envelope()
 
     @classmethod
     def from_model(cls, model, orders=None, *, speed_rpm=None, torque_Nm=None,
@@ -98,7 +105,7 @@ class DesignProblem:
             raise ValueError(f"--mesh {mesh!r}: not a mesh of {model.name!r} (meshes: {', '.join(names)})")
         return cls(model.drivetrain, op, model.controller, ab.shaft,
                    tuple(ab.orders if orders is None else orders), ab.aspect_ratio, inertia,
-                   SolverSettings(dofs=model.dofs), mesh=mesh)
+                   SolverSettings(dofs=model.dofs), mesh=mesh, geometry=geometry_of(ab), envelope=envelope_of(ab))
 
     @property
     def worst_of_meshes(self) -> bool:
@@ -134,7 +141,20 @@ class DesignProblem:
     def design(self, orders, amplitudes, phases) -> PbmvaDesign:
         """The PBMVA of given orders [-], amplitudes [Nm] and phases [rad]."""
         return PbmvaDesign.from_parameters(self.shaft, orders, amplitudes, phases, self.aspect_ratio,
-                                           self.include_rotor_inertia)
+                                           self.include_rotor_inertia, self.geometry)
+
+    def fit(self, orders, amplitudes) -> tuple:
+        """Amplitudes [Nm] moved inside the envelope (:meth:`Envelope.fit`)."""
+        return self.envelope.fit(orders, amplitudes, self.aspect_ratio, self.geometry)
+
+    def envelope_limit(self, design: PbmvaDesign) -> str:
+        """The envelope limit a design touches (:meth:`Envelope.active`)."""
+        return self.envelope.active(design.orders, design.amplitudes, self.aspect_ratio, self.geometry)
+
+    def max_amplitude(self, orders, bound: float) -> float:
+        """The amplitude box of a study [Nm]: ``bound``, or less where the envelope fits no more
+        torque at any of the orders."""
+        return min(bound, max(self.envelope.max_amplitude(n, self.aspect_ratio, self.geometry) for n in orders))
 
     @property
     def lever_arm(self) -> float:

@@ -1,7 +1,7 @@
 """Absorber designs (PBMVA and TMD) as plain dataclasses, their JSON files and elements.
 
-A :class:`PbmvaDesign` is a set of magnetic springs on one shaft, each sized by paper
-eq. 11 (:class:`~pbmva_exudyn.absorbers.magnetic_spring.MagneticSpringDesign`); a :class:`TmdDesign`
+A :class:`PbmvaDesign` is a set of magnetic springs on one shaft, each sized by its magnet
+geometry (:class:`~pbmva_exudyn.absorbers.magnets.magnetic_spring.MagneticSpringDesign`); a :class:`TmdDesign`
 is a Den Hartog tuned mass damper or a named fixed variant of the model file. Both turn
 into drivetrain elements and into the JSON file that ``pbmva simulate --absorber FILE``
 reads (:func:`load_absorber` accepts either kind).
@@ -9,8 +9,8 @@ reads (:func:`load_absorber` accepts either kind).
 Example
 -------
 >>> design = PbmvaDesign.from_parameters("fast", [25], [1237.0], [3.718])
->>> round(design.springs[0].rotor_inertia, 4)
-0.0395
+>>> round(design.springs[0].rotor_inertia, 5), round(design.springs[0].size.magnet_mass, 3)
+(0.00509, 1.85)
 >>> [e.name for e in design.elements()]
 ['pbmva_n25']
 """
@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 from ..drivetrain.description import components as c
 from ..drivetrain.files import model_schema as ms
-from .magnetic_spring import DEFAULT_ASPECT_RATIO, MagneticSpringDesign
+from .magnets.geometry import MagnetGeometry, geometry_of
+from .magnets.magnetic_spring import DEFAULT_ASPECT_RATIO, MagneticSpringDesign
 from .scheduled import ScheduledPbmva
 from ..files import write_json
 from .tmd import den_hartog
@@ -45,17 +46,20 @@ class PbmvaDesign:
     shaft : str
         Shaft carrying every spring rotor.
     springs : tuple of MagneticSpringDesign
-        One spring per order, each with its eq. 11 rotor inertia [kg m^2].
+        One spring per order, each with its sizes and rotor inertia [kg m^2].
     aspect_ratio : float
         k_AR used to size the rotors [-].
     include_rotor_inertia : bool
         Add the rotor inertias to the shaft in the simulation (off: torque sources only).
+    geometry : MagnetGeometry
+        Cross-section, materials and rotor-inertia variant of the springs.
     """
 
     shaft: str
     springs: tuple
     aspect_ratio: float = DEFAULT_ASPECT_RATIO
     include_rotor_inertia: bool = True
+    geometry: MagnetGeometry = MagnetGeometry()
 
     def __post_init__(self):
         orders = self.orders
@@ -64,7 +68,7 @@ class PbmvaDesign:
 
     @classmethod
     def from_parameters(cls, shaft, orders, amplitudes, phases, aspect_ratio=DEFAULT_ASPECT_RATIO,
-                        include_rotor_inertia=True) -> PbmvaDesign:
+                        include_rotor_inertia=True, geometry: MagnetGeometry = MagnetGeometry()) -> PbmvaDesign:
         """Size the springs of given orders [-], amplitudes [Nm] and phases [rad].
 
         Example
@@ -75,16 +79,16 @@ class PbmvaDesign:
         if not len(orders) == len(amplitudes) == len(phases):
             raise ValueError(f"need one amplitude and one phase per order, got {len(orders)} orders, "
                              f"{len(amplitudes)} amplitudes, {len(phases)} phases")
-        springs = tuple(MagneticSpringDesign.from_torque(a, n, p, aspect_ratio)
+        springs = tuple(MagneticSpringDesign.from_torque(a, n, p, aspect_ratio, geometry)
                         for n, a, p in zip(orders, amplitudes, phases))
-        return cls(shaft, springs, float(aspect_ratio), bool(include_rotor_inertia))
+        return cls(shaft, springs, float(aspect_ratio), bool(include_rotor_inertia), geometry)
 
     @classmethod
     def from_model(cls, model, orders, amplitudes, phases) -> PbmvaDesign:
-        """Springs on the model's absorber shaft with its aspect ratio and inertia switch."""
+        """Springs on the model's absorber shaft with its aspect ratio, geometry and inertia switch."""
         ab = model.absorber
         return cls.from_parameters(ab.shaft, orders, amplitudes, phases, ab.aspect_ratio,
-                                   ab.include_rotor_inertia)
+                                   ab.include_rotor_inertia, geometry_of(ab))
 
     @property
     def orders(self) -> tuple:
@@ -103,7 +107,7 @@ class PbmvaDesign:
 
     @property
     def rotor_inertias(self) -> tuple:
-        """Eq. 11 rotor inertias [kg m^2] (whether or not they are simulated)."""
+        """Rotor inertias of the geometry's variant [kg m^2] (whether or not they are simulated)."""
         return tuple(s.rotor_inertia for s in self.springs)
 
     def elements(self) -> tuple:
@@ -113,12 +117,29 @@ class PbmvaDesign:
                      for s in self.springs)
 
     def to_dict(self) -> dict:
-        """The JSON form (energy swing and stiffness included for the reader)."""
+        """The JSON form (energy swing, stiffness and sizes included for the reader)."""
         return {"type": "pbmva", "shaft": self.shaft, "aspect_ratio": self.aspect_ratio,
-                "include_rotor_inertia": self.include_rotor_inertia,
+                "include_rotor_inertia": self.include_rotor_inertia, "geometry": self.geometry.to_dict(),
+                "magnet_mass_kg": self.magnet_mass, "axial_length_m": self.axial_length,
+                "outer_radius_m": self.outer_radius,
                 "springs": [{"pole_pairs": s.pole_pairs, "amplitude_Nm": s.amplitude, "phase_rad": s.phase,
                              "rotor_inertia_kg_m2": s.rotor_inertia, "energy_swing_J": s.energy_swing,
-                             "stiffness_Nm_per_rad": s.stiffness} for s in self.springs]}
+                             "stiffness_Nm_per_rad": s.stiffness, **s.size.to_dict()} for s in self.springs]}
+
+    @property
+    def magnet_mass(self) -> float:
+        """NdFeB of every spring, rotors and stators [kg]."""
+        return sum(s.size.magnet_mass for s in self.springs)
+
+    @property
+    def axial_length(self) -> float:
+        """Axial length of the springs side by side on the shaft [m]."""
+        return sum(s.size.axial_length for s in self.springs)
+
+    @property
+    def outer_radius(self) -> float:
+        """Largest outer radius of a spring [m]."""
+        return max((s.size.outer_radius for s in self.springs), default=0.0)
 
 
 @dataclass(frozen=True)
@@ -270,15 +291,21 @@ def _non_negative(v):
     return None if v >= 0 else "must be >= 0"
 
 
+_SIZE_KEYS = ("magnet_volume_m3", "magnet_mass_kg", "air_gap_radius_m", "axial_length_m", "magnet_thickness_m",
+              "outer_radius_m", "ring_rotor_inertia_kg_m2")
+
 # kind -> key -> (type, required, check), with the physical ranges of the model files; every
 # float must be finite. Energy swing and stiffness are derived from amplitude and order.
 _SCHEMA = {
     "pbmva": {"type": (str, True, None), "shaft": (str, True, None), "aspect_ratio": (float, False, ms.ASPECT_RATIO),
               "include_rotor_inertia": (bool, False, None), "springs": (list, True, None),
+              "geometry": (dict, False, None), "magnet_mass_kg": (float, False, _non_negative),
+              "axial_length_m": (float, False, _non_negative), "outer_radius_m": (float, False, _non_negative),
               "source": (dict, False, None)},
     "spring": {"pole_pairs": (int, True, ms.ORDER), "amplitude_Nm": (float, True, ms.TORQUE),
                "phase_rad": (float, True, ms.PHASE), "rotor_inertia_kg_m2": (float, False, ms.ROTOR_INERTIA),
-               "energy_swing_J": (float, False, _non_negative), "stiffness_Nm_per_rad": (float, False, _non_negative)},
+               "energy_swing_J": (float, False, _non_negative), "stiffness_Nm_per_rad": (float, False, _non_negative),
+               **{key: (float, False, _non_negative) for key in _SIZE_KEYS}},
     "tmd": {"type": (str, True, None), "shaft": (str, True, None), "inertia_kg_m2": (float, True, ms.INERTIA),
             "stiffness_Nm_per_rad": (float, True, ms.STIFFNESS), "damping_Nms_per_rad": (float, True, ms.DAMPING),
             "variant": (str, False, None), "source": (dict, False, None)},
@@ -300,8 +327,9 @@ def _checked(path, kind, data, label):
 def absorber_from_dict(data, path="<dict>", model=None) -> PbmvaDesign | TmdDesign:
     """A design from its JSON form, checked key by key.
 
-    Stored rotor inertias, energy swings and stiffnesses must match the ones eq. 11 and
-    the spring formulas give for the stored amplitude (they are derived, not free).
+    Stored rotor inertias, energy swings, stiffnesses and sizes must match the ones the
+    geometry and the spring formulas give for the stored amplitude (they are derived, not
+    free). A file without ``geometry`` is read with the default ring geometry.
 
     Raises
     ------
@@ -330,13 +358,17 @@ def absorber_from_dict(data, path="<dict>", model=None) -> PbmvaDesign | TmdDesi
     for i, n in enumerate(orders):
         if orders.index(n) != i:
             raise AbsorberFileError(path, f"springs[{i}].pole_pairs", n, "a second spring of the same order")
+    try:
+        geometry = MagnetGeometry.from_dict(data.get("geometry", {}))
+    except (TypeError, ValueError) as err:
+        raise AbsorberFileError(path, "geometry", data.get("geometry"), str(err)) from None
     design = PbmvaDesign.from_parameters(data["shaft"], orders, [s["amplitude_Nm"] for s in springs],
                                          [s["phase_rad"] for s in springs],
                                          data.get("aspect_ratio", DEFAULT_ASPECT_RATIO),
-                                         data.get("include_rotor_inertia", True))
+                                         data.get("include_rotor_inertia", True), geometry)
     for i, (stored, sized) in enumerate(zip(springs, design.springs)):
         for key, value in (("rotor_inertia_kg_m2", sized.rotor_inertia), ("energy_swing_J", sized.energy_swing),
-                           ("stiffness_Nm_per_rad", sized.stiffness)):
+                           ("stiffness_Nm_per_rad", sized.stiffness), *sized.size.to_dict().items()):
             if key in stored and not math.isclose(stored[key], value, rel_tol=_DERIVED_TOLERANCE, abs_tol=1e-12):
                 raise AbsorberFileError(path, f"springs[{i}].{key}", stored[key],
                                         f"does not match the amplitude and order ({value:.6g} expected)")

@@ -40,6 +40,7 @@ import numpy as np
 
 from .designs import PbmvaDesign
 from .design_problem import COSTS, DesignProblem, simulate
+from .design_options import model_orders
 from .load_spectrum import LoadSpectrum, check_grid, check_objective, check_weights
 from .optimization import optimize
 from .scheduled import ScheduledPbmva
@@ -126,6 +127,27 @@ class MapProblem:
     def design(self, orders, amplitudes, phases):
         return self.points[0].design(orders, amplitudes, phases)
 
+    @property
+    def geometry(self):
+        return self.points[0].geometry
+
+    @property
+    def envelope(self):
+        return self.points[0].envelope
+
+    @property
+    def aspect_ratio(self) -> float:
+        return self.points[0].aspect_ratio
+
+    def fit(self, orders, amplitudes) -> tuple:
+        return self.points[0].fit(orders, amplitudes)
+
+    def envelope_limit(self, design) -> str:
+        return self.points[0].envelope_limit(design)
+
+    def max_amplitude(self, orders, bound: float) -> float:
+        return self.points[0].max_amplitude(orders, bound)
+
     def metric(self, cost: str) -> str:
         """The record metric of a cost of :data:`COSTS`: ``map_<cost>``, the map objective of its ratios."""
         return f"map_{cost}"
@@ -202,7 +224,8 @@ def map_problem(model, speed_fractions, torque_fractions, weights=None, *, objec
     check_objective(objective)
     shares = (weights.weights_for(speeds, torques) if isinstance(weights, LoadSpectrum)
               else check_weights(weights, speeds, torques))
-    base = DesignProblem.from_model(model, orders, include_rotor_inertia=include_rotor_inertia)
+    base = DesignProblem.from_model(model, model_orders(model) if orders is None else orders,
+                                    include_rotor_inertia=include_rotor_inertia)
     grid = [dataclasses.replace(base, operating_point=base.operating_point.scaled(s, t))
             for t in torques for s in speeds]
     setups = map_tasks(_point_setup, [(p,) for p in grid], workers, False, "map points")

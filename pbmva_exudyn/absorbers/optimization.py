@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import logging
 import math
 import sys
 import time
@@ -39,10 +40,12 @@ from ..drivetrain.build.builder import SolverError
 from .design_problem import DesignProblem, with_originals
 from .evaluation_log import EvaluationLog, Evaluator, design_key, record_key
 from ..drivetrain.solve.step_check import check_step
-from .design_options import OptionError, check_options, check_orders, configurations
+from .design_options import OptionError, check_options, check_orders, configurations, model_orders, order_warnings
 from .hot_start import InfluenceMap, fourier_start, influence_map, probe_designs
 from ..parallel import completed, make_executor
 from .starts import start_designs
+
+logger = logging.getLogger(__name__)
 
 DEFAULT_BUDGET = 120
 """Evaluations per configuration by default [-]."""
@@ -111,6 +114,8 @@ class OptimizationResult:
     answered from the log (a resumed run) or repeated within the run. ``step_check`` is the
     step every evaluation used and its step-doubling error estimate
     (:func:`~pbmva_exudyn.drivetrain.solve.step_check.check_step`, on the original system).
+    ``warnings`` names the candidate orders that reach no mesh
+    (:func:`~pbmva_exudyn.absorbers.design_options.order_warnings`).
     """
 
     problem: DesignProblem
@@ -123,6 +128,7 @@ class OptimizationResult:
     cache_hits: int = 0
     wall_time_s: float = 0.0
     step_check: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
 
     @property
     def best(self) -> ConfigurationResult:
@@ -138,17 +144,17 @@ def reduction(cost, original_cost) -> float:
 class _Objective:
     """Scaled variables -> cost / original cost for one configuration; keeps the best and the budget."""
 
-    def __init__(self, evaluator, orders, start_phases, max_amplitude, original_cost, budget):
-        self.evaluator, self.orders, self.start_phases = evaluator, orders, start_phases
+    def __init__(self, evaluator, orders, start_phases, max_amplitude, original_cost, budget, fit):
+        self.evaluator, self.orders, self.start_phases, self.fit = evaluator, orders, start_phases, fit
         self.max_amplitude, self.original_cost, self.budget = max_amplitude, original_cost, budget
         self.seen = set()
         self.best_cost, self.best_record = math.inf, None
 
     def physical(self, x):
-        """``(orders, amplitudes [Nm], phases [rad])`` of scaled ``x``."""
+        """``(orders, amplitudes [Nm], phases [rad])`` of scaled ``x``, moved inside the envelope."""
         # scipy's DE hands x0 back through its own scaling, an ulp off: rounding keeps the cache key
         x = np.round(np.asarray(x, dtype=float), _KEY_DECIMALS)
-        amplitudes = tuple(float(np.clip(a, 0.0, 1.0)) * self.max_amplitude for a in x[0::2])
+        amplitudes = self.fit(self.orders, [float(np.clip(a, 0.0, 1.0)) * self.max_amplitude for a in x[0::2]])
         phases = tuple(math.remainder(p0 + math.pi * float(u), 2.0 * math.pi)
                        for p0, u in zip(self.start_phases, x[1::2]))
         return self.orders, amplitudes, phases
@@ -266,7 +272,7 @@ def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", 
     max_amplitude = model.absorber.max_amplitude if max_amplitude is None else max_amplitude
     check_options(backend, budget, seed, cost, tolerance, workers, max_amplitude, hot_start, speed_rpm, torque_Nm)
     if problem is None:
-        orders = check_orders(model.absorber.orders if orders is None else orders)
+        orders = check_orders(model_orders(model, mesh) if orders is None else orders)
         problem = DesignProblem.from_model(model, orders, speed_rpm=speed_rpm, torque_Nm=torque_Nm,
                                            include_rotor_inertia=include_rotor_inertia, mesh=mesh)
         # the step is checked once, on the original system, and fixed for every design
@@ -281,6 +287,11 @@ def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", 
                 raise OptionError(name, value, "the given problem fixes it")
         orders, step_check = problem.orders, problem.step_check
     confs = configurations(orders, combinations)
+    notes = order_warnings(problem.points[0].plant, problem.shaft, orders)
+    for note in notes:
+        logger.warning("%s", note)
+    # the box holds no amplitude that the envelope would cut at every order
+    max_amplitude = problem.max_amplitude(orders, max_amplitude)
     options = backends.BackendOptions(seed=int(seed), tolerance=float(tolerance))
     executor, own_pool = make_executor(workers)
     # original, 2 probes per order, and per configuration its two analytic starts and its budget
@@ -299,7 +310,7 @@ def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", 
             if own_pool:
                 executor.shutdown(wait=True, cancel_futures=True)
     result.simulations, result.cache_hits = evaluator.simulations, evaluator.cache_hits
-    result.step_check = step_check
+    result.step_check, result.warnings = step_check, notes
     result.wall_time_s = time.perf_counter() - start_time
     return result
 
@@ -321,8 +332,9 @@ def _study(evaluator, problem, confs, backend, budget, max_amplitude, hot_start,
 
     def one(conf):
         t0 = time.perf_counter()
-        analytic = {"influence": influence.start(conf, max_amplitude),
-                    "fourier": fourier_start(problem, original, conf, max_amplitude)}
+        analytic = {name: (problem.fit(conf, start[0]), start[1]) for name, start in
+                    (("influence", influence.start(conf, max_amplitude)),
+                     ("fourier", fourier_start(problem, original, conf, max_amplitude)))}
         references = dict(zip(analytic, evaluator.evaluate([(conf, *s) for s in analytic.values()])))
         given = {f"given:{i}": (tuple(min(a, max_amplitude) for a in d.amplitudes), d.phases)
                  for i, d in enumerate(given_starts) if d.orders == conf}
@@ -331,7 +343,8 @@ def _study(evaluator, problem, confs, backend, budget, max_amplitude, hot_start,
             # a given design already lies in a good basin: the coarse scan, there to find one, is left out
             starts = {name: start for name, start in starts.items() if not name.startswith("scan:")}
         starts = {**given, **starts}
-        objective = _Objective(evaluator, conf, starts["hot_start"][1], max_amplitude, original_cost, budget)
+        objective = _Objective(evaluator, conf, starts["hot_start"][1], max_amplitude, original_cost, budget,
+                               problem.fit)
         names = list(starts)
         try:
             costs = objective.map([objective.scaled(*starts[name]) for name in names])
@@ -349,8 +362,14 @@ def _study(evaluator, problem, confs, backend, budget, max_amplitude, hot_start,
                                        options_conf)
             except BudgetExhausted:
                 message = "budget spent"
-        # the best of every evaluation of this configuration, never the optimizer's last point
-        best = min([objective.best_record, *references.values()], key=lambda r: (evaluator.cost(r), record_key(r)))
+        # the best of every evaluation of this configuration, never the optimizer's last point; springs of
+        # A = 0 are the original system, so no configuration reports a design worse than none
+        none = {**original, "orders": list(conf), "amplitudes_Nm": [0.0] * len(conf),
+                "phases_rad": [0.0] * len(conf)}
+        best = min([r for r in (objective.best_record, *references.values()) if r is not None] + [none],
+                   key=lambda r: (evaluator.cost(r), r is none, record_key(r)))
+        if best is none:
+            message = f"{message}; no design beat the original, A = 0 reported"
         designed[conf] = (tuple(best["amplitudes_Nm"]), tuple(best["phases_rad"]))
         keys = objective.seen | {record_key(r) for r in references.values()}
         return ConfigurationResult(

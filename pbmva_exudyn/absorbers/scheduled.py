@@ -52,9 +52,9 @@ class ScheduledPbmva:
             raise ValueError(f"torque levels {list(self.torques)} must increase strictly [Nm]")
         first = self.levels[0]
         for t, d in zip(self.torques, self.levels):
-            if (d.shaft, d.orders, d.aspect_ratio, d.include_rotor_inertia) != (
-                    first.shaft, first.orders, first.aspect_ratio, first.include_rotor_inertia):
-                raise ValueError(f"the level at {t:g} Nm differs from the first in shaft, orders, aspect ratio or "
+            if (d.shaft, d.orders, d.aspect_ratio, d.include_rotor_inertia, d.geometry) != (
+                    first.shaft, first.orders, first.aspect_ratio, first.include_rotor_inertia, first.geometry):
+                raise ValueError(f"the level at {t:g} Nm differs from the first in shaft, orders, aspect ratio, magnet geometry or "
                                  "rotor-inertia switch")
 
     @property
@@ -84,7 +84,7 @@ class ScheduledPbmva:
         """The fixed PBMVA at a load torque [Nm] (of the levels' class)."""
         first = self.levels[0]
         return type(first).from_parameters(first.shaft, *self.parameters(torque_Nm), first.aspect_ratio,
-                                           first.include_rotor_inertia)
+                                           first.include_rotor_inertia, first.geometry)
 
     def elements(self, torque_Nm: float | None = None) -> tuple:
         """Drivetrain elements of the design at a load torque [Nm] (default: the highest level)."""

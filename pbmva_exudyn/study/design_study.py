@@ -87,6 +87,10 @@ def _row(conf, result, backend, toggled_reduction):
         "include_rotor_inertia": included,
         "reduction_with_rotor_inertia_percent": conf.reduction_percent if included else toggled_reduction,
         "reduction_without_rotor_inertia_percent": toggled_reduction if included else conf.reduction_percent,
+        "springs": [{"pole_pairs": sp.pole_pairs, "rotor_inertia_kg_m2": sp.rotor_inertia, **sp.size.to_dict()}
+                    for sp in d.springs],
+        "magnet_mass_kg": d.magnet_mass, "axial_length_m": d.axial_length, "outer_radius_m": d.outer_radius,
+        "envelope_limit": result.problem.envelope_limit(d),
         "cost_N": conf.metrics["contact_force_p2p_N"], "cost_name": result.cost_name, "cost": conf.cost,
         "original_cost": result.original_cost, "evaluations": conf.evaluations, "simulations": conf.simulations,
         "wall_time_s": conf.wall_time_s, "backend": backend, "message": conf.message,
@@ -97,6 +101,10 @@ _MD_COLUMNS = (("Orders", lambda r: ", ".join(map(str, r["orders"]))),
                ("A [Nm]", lambda r: ", ".join(f"{a:.0f}" for a in r["amplitudes_Nm"])),
                ("phi [rad]", lambda r: ", ".join(f"{p:.3f}" for p in r["phases_rad"])),
                ("J rotor [kg m^2]", lambda r: ", ".join(f"{j:.4f}" for j in r["rotor_inertias_kg_m2"])),
+               ("r air gap [mm]", lambda r: ", ".join(f"{1e3 * s['air_gap_radius_m']:.1f}" for s in r["springs"])),
+               ("L [mm]", lambda r: ", ".join(f"{1e3 * s['axial_length_m']:.1f}" for s in r["springs"])),
+               ("Magnets [kg]", lambda r: f"{r['magnet_mass_kg']:.2f}"),
+               ("Envelope limit", lambda r: r["envelope_limit"]),
                ("Hot start [%]", lambda r: f"{r['hot_start_reduction_percent']:.1f}"),
                ("Fourier start [%]", lambda r: f"{r['fourier_start_reduction_percent']:.1f}"),
                ("Reduction [%]", lambda r: f"{r['reduction_percent']:.2f}"),
@@ -105,7 +113,8 @@ _MD_COLUMNS = (("Orders", lambda r: ", ".join(map(str, r["orders"]))),
                ("Without rotor J [%]", lambda r: f"{r['reduction_without_rotor_inertia_percent']:.2f}"),
                ("Evaluations", lambda r: str(r["evaluations"])),
                ("Wall time [s]", lambda r: f"{r['wall_time_s']:.1f}"))
-_CSV_COLUMNS = ("orders", "amplitudes_Nm", "phases_rad", "rotor_inertias_kg_m2", "reduction_percent",
+_CSV_COLUMNS = ("orders", "amplitudes_Nm", "phases_rad", "rotor_inertias_kg_m2", "magnet_mass_kg", "axial_length_m",
+                "outer_radius_m", "envelope_limit", "reduction_percent",
                 "paper_reduction_percent", "hot_start_reduction_percent", "fourier_start_reduction_percent",
                 "reduction_with_rotor_inertia_percent", "reduction_without_rotor_inertia_percent", "cost_N",
                 "cost_name", "cost", "original_cost", "evaluations", "simulations", "wall_time_s", "backend")
@@ -214,7 +223,11 @@ def run_design_study(model, orders=None, combinations="all", backend: str = "sci
     -------
     list of dict
         The rows of ``table.json``: ``orders``, ``amplitudes_Nm``, ``phases_rad``,
-        ``rotor_inertias_kg_m2``, ``reduction_percent``, ``paper_reduction_percent``,
+        ``rotor_inertias_kg_m2``, ``springs`` (per spring ``magnet_volume_m3``, ``magnet_mass_kg``,
+        ``air_gap_radius_m``, ``axial_length_m``, ``magnet_thickness_m``, ``outer_radius_m``,
+        ``rotor_inertia_kg_m2``), ``magnet_mass_kg``, ``axial_length_m`` and ``outer_radius_m`` of the
+        design, ``envelope_limit`` (the limit it touches: ``"radius"``, ``"length"``, both or
+        ``"none"``), ``reduction_percent``, ``paper_reduction_percent``,
         ``hot_start_reduction_percent`` (influence start), ``fourier_start_reduction_percent``,
         ``reduction_with_rotor_inertia_percent`` / ``reduction_without_rotor_inertia_percent``
         (the same design simulated with the other inertia setting), ``cost_N`` (contact-force
@@ -267,6 +280,8 @@ def _write_study(model, result, out, backend, cost, budget, seed, tolerance, hot
         "workers": workers if isinstance(workers, int) else type(workers).__name__,
         "speed_rpm": problem.operating_point.speed_rpm, "load_torque_Nm": problem.operating_point.load_torque,
         "include_rotor_inertia": problem.include_rotor_inertia, "aspect_ratio": problem.aspect_ratio,
+        "magnet_geometry": problem.geometry.to_dict(),
+        "envelope": {"radius_m": problem.envelope.radius, "length_m": problem.envelope.length},
         "original_cost": result.original_cost, "original_metrics": result.original_metrics,
         "influence_map": {"orders": list(influence.orders), "baseline_N": influence.baseline,
                           "matrix_N_per_Nm": influence.matrix, "probe_amplitudes_Nm": list(influence.probe_amplitudes)},

@@ -1,53 +1,22 @@
 """Magnetic springs of a phase bound magnetic vibration absorber (PBMVA).
 
 One spring with ``n`` pole pairs puts the torque ``T = A sin(n theta + phi)`` on its
-shaft (paper eq. 9, one term). Its size follows from the energy it must swing, and its
-rotor inertia from the 1D energy-density scaling of the paper (eq. 11).
+shaft (paper eq. 9, one term). Its size follows from the energy it must swing
+(:mod:`~pbmva_exudyn.absorbers.magnets.geometry`), and its rotor inertia from that geometry
+(variant ``"ring"``) or from the paper's eq. 11 as printed (variant ``"paper"``,
+:func:`rotor_inertia`).
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-NDFEB_DENSITY = 7550.0
-"""Density of NdFeB magnets [kg/m^3] (paper, below eq. 11)."""
+from .geometry import (DEFAULT_ASPECT_RATIO, MAX_ENERGY_DENSITY, NDFEB_DENSITY, MagnetGeometry, SpringSize,
+                       check_amplitude as _check_amplitude, check_pole_pairs as _check_pole_pairs,
+                       check_positive as _check_positive, size_spring)
 
-MAX_ENERGY_DENSITY = 403.8e3
-"""Maximum realistic energy density of a magnetic spring, ``E_max`` [J/m^3] (paper eq. 11)."""
-
-DEFAULT_ASPECT_RATIO = 1.0
-"""Axial length over air-gap radius, ``k_AR`` [-].
-
-The paper uses a fixed aspect ratio in eq. 11 but does not print its value; 1.0 is this
-project's choice. ``J_n`` scales only as ``k_AR^(-1/3)``, so a factor of 2 in ``k_AR``
-changes the inertia by 21 %.
-"""
-
-
-def _check_amplitude(amplitude):
-    amplitude = np.asarray(amplitude, dtype=float)
-    if not np.all(np.isfinite(amplitude)) or np.any(amplitude < 0):
-        raise ValueError(f"amplitude must be finite and >= 0 [Nm], got {amplitude!r}")
-    return amplitude
-
-
-def _check_pole_pairs(pole_pairs):
-    # Integral floats are accepted because optimizers hand over floats.
-    pole_pairs = np.asarray(pole_pairs, dtype=float)
-    if (
-        not np.all(np.isfinite(pole_pairs))
-        or np.any(pole_pairs < 1)
-        or np.any(pole_pairs != np.round(pole_pairs))
-    ):
-        raise ValueError(f"pole_pairs must be a positive integer, got {pole_pairs!r}")
-    return pole_pairs
-
-
-def _check_positive(name, value):
-    value = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(value)) or np.any(value <= 0):
-        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
-    return value
+__all__ = ["DEFAULT_ASPECT_RATIO", "MAX_ENERGY_DENSITY", "NDFEB_DENSITY", "MagneticSpringDesign", "energy_swing",
+           "rotor_inertia", "spring_stiffness"]
 
 
 def _scalar_or_array(value):
@@ -115,10 +84,12 @@ def rotor_inertia(
     density=NDFEB_DENSITY,
     energy_density=MAX_ENERGY_DENSITY,
 ):
-    """Rotor inertia of a magnetic spring from its energy swing (paper eq. 11).
+    """Rotor inertia of a magnetic spring from its energy swing, paper eq. 11 as printed (variant ``"paper"``).
 
     ``J_n = rho / (2.93 k_AR^(1/3)) * (2 A_n / (n E_max))^(4/3)``, with the magnet volume
-    shared equally by rotor and stator. The inertia adds to the shaft it sits on.
+    shared equally by rotor and stator. The inertia adds to the shaft it sits on. As printed
+    the formula has the units kg m (:mod:`~pbmva_exudyn.absorbers.magnets.geometry` says why and
+    gives the ring geometry's inertia); it is kept to reproduce the paper's Table 3.
 
     Parameters
     ----------
@@ -175,12 +146,16 @@ class MagneticSpringDesign:
     stiffness : float
         Peak torsional stiffness ``n A_n`` [Nm/rad].
     rotor_inertia : float
-        Rotor inertia from eq. 11 [kg m^2].
+        Rotor inertia of the geometry's variant [kg m^2]: the ring's, or eq. 11 as printed.
+    size : SpringSize
+        Magnet volume and mass, air-gap radius, axial length, magnet thickness, outer radius.
 
     Examples
     --------
     >>> spring = MagneticSpringDesign.from_torque(1237.0, 25, 3.718)
-    >>> round(spring.rotor_inertia, 4)
+    >>> round(spring.rotor_inertia, 5), round(spring.size.air_gap_radius, 4)
+    (0.00509, 0.059)
+    >>> round(MagneticSpringDesign.from_torque(1237.0, 25, 3.718, geometry=MagnetGeometry("paper")).rotor_inertia, 4)
     0.0395
     """
 
@@ -190,17 +165,11 @@ class MagneticSpringDesign:
     energy_swing: float
     stiffness: float
     rotor_inertia: float
+    size: SpringSize | None = None
 
     @classmethod
-    def from_torque(
-        cls,
-        amplitude,
-        pole_pairs,
-        phase,
-        aspect_ratio=DEFAULT_ASPECT_RATIO,
-        density=NDFEB_DENSITY,
-        energy_density=MAX_ENERGY_DENSITY,
-    ):
+    def from_torque(cls, amplitude, pole_pairs, phase, aspect_ratio=DEFAULT_ASPECT_RATIO,
+                    geometry: MagnetGeometry = MagnetGeometry()):
         """Size a spring from the torque it must produce.
 
         Parameters
@@ -211,8 +180,10 @@ class MagneticSpringDesign:
             Number of pole pairs ``n`` [-], a positive integer.
         phase : float
             Phase ``phi_n`` [rad], finite.
-        aspect_ratio, density, energy_density : float, optional
-            As in :func:`rotor_inertia`.
+        aspect_ratio : float, optional
+            ``k_AR``, axial length over air-gap radius [-], > 0.
+        geometry : MagnetGeometry, optional
+            Cross-section, materials and the rotor-inertia variant.
 
         Returns
         -------
@@ -230,15 +201,17 @@ class MagneticSpringDesign:
             )
         if not np.isfinite(phase):
             raise ValueError(f"phase must be finite [rad], got {phase!r}")
+        size = size_spring(amplitude, pole_pairs, aspect_ratio, geometry)
+        inertia = (rotor_inertia(amplitude, pole_pairs, aspect_ratio, geometry.density, geometry.energy_density)
+                   if geometry.inertia_model == "paper" else size.rotor_inertia)
         return cls(
             amplitude=float(amplitude),
             pole_pairs=int(_check_pole_pairs(pole_pairs)),
             phase=float(phase),
             energy_swing=energy_swing(amplitude, pole_pairs),
             stiffness=spring_stiffness(amplitude, pole_pairs),
-            rotor_inertia=rotor_inertia(
-                amplitude, pole_pairs, aspect_ratio, density, energy_density
-            ),
+            rotor_inertia=float(inertia),
+            size=size,
         )
 
     def torque(self, angle):

@@ -196,20 +196,35 @@ class AbsorberSettings:
     shaft : str
         Shaft that carries the magnetic springs.
     orders : tuple of int
-        Candidate orders (pole pairs) [-].
+        Candidate orders (pole pairs) [-]; empty: the first mesh order that is whole on the shaft and
+        its harmonics (:func:`pbmva_exudyn.absorbers.design_options.default_orders`).
     aspect_ratio : float
         k_AR of paper eq. 11: axial length over air-gap radius [-].
     max_amplitude : float
         Upper bound of each spring amplitude in the optimization [Nm].
     include_rotor_inertia : bool
-        Add the sized rotor inertia (eq. 11) to the shaft in the simulation.
+        Add the sized rotor inertia to the shaft in the simulation.
+    inertia_model : {"ring", "paper"}
+        Rotor inertia of the stated ring geometry, or of paper eq. 11 as printed
+        (:mod:`pbmva_exudyn.absorbers.magnets.geometry`).
+    thickness_ratio, back_iron_ratio : float
+        Radial magnet thickness over air-gap radius, back-iron over magnet thickness [-].
+    envelope_radius : float, optional
+        Largest outer radius of a spring [m]; None: no limit.
+    envelope_length : float, optional
+        Axial length on the shaft for all springs of a design [m]; None: no limit.
     """
 
     shaft: str
-    orders: tuple[int, ...] = (25, 50, 75)
+    orders: tuple[int, ...] = ()
     aspect_ratio: float = 1.0
     max_amplitude: float = 10e3
     include_rotor_inertia: bool = True
+    inertia_model: str = "ring"
+    thickness_ratio: float = 0.1
+    back_iron_ratio: float = 1.0
+    envelope_radius: float | None = None
+    envelope_length: float | None = None
 
 
 @dataclass(frozen=True)

@@ -350,9 +350,11 @@ def parse_model(text: str, path: str = "<string>") -> Model:
         reader.fail("runup.start_speed_rpm", ru["start_speed_rpm"],
                     f"must lie below end_speed_rpm ({runup.end_speed / RPM:g}): a run-up speeds up")
     ab = tables.get("absorber", {})
-    absorber = AbsorberSettings(ab.get("shaft", operating_point.drive_shaft), tuple(ab.get("orders", (25, 50, 75))),
+    absorber = AbsorberSettings(ab.get("shaft", operating_point.drive_shaft), tuple(ab.get("orders", ())),
                                 ab.get("aspect_ratio", 1.0), ab.get("max_amplitude_Nm", 10e3),
-                                ab.get("include_rotor_inertia", True))
+                                ab.get("include_rotor_inertia", True), ab.get("inertia_model", "ring"),
+                                ab.get("thickness_ratio", 0.1), ab.get("back_iron_ratio", 1.0),
+                                ab.get("envelope_radius_m"), ab.get("envelope_length_m"))
     tmd = None
     if "tmd" in tables:
         t = tables["tmd"]

@@ -170,6 +170,9 @@ RAMP_TIME = Range(1e-3, DURATION.high)  # [s]: a shorter ramp is a jump in speed
 BANDWIDTH = Range(1e-3, 1e4)  # [Hz]: the loop must stay below the mesh frequencies to leave the ripple
 CONTROLLER_DAMPING = Range(0.0, 10.0, open_low=True)  # [-]: as DAMPING_RATIO, and the PI law needs > 0
 ASPECT_RATIO = Range(0.01, 100.0)  # k_AR of eq. 11 [-]: a thin disc to a long cylinder
+THICKNESS_RATIO = Range(0.01, 0.45)  # t_m / r [-]: a thin shell to 0.45, where the rotor iron clears the axis
+BACK_IRON_RATIO = Range(0.0, 1.0)  # back iron over magnet thickness [-]: none (Halbach) to as thick as the magnet
+ENVELOPE = Range(0.0, 10.0, open_low=True)  # [m]: an absorber's outer radius or axial length, at most a nacelle
 TARGET_ORDER = Range(0.01, 1000.0)  # [-]: as ORDER, fractional orders allowed
 MASS_RATIO = Range(1e-4, 1.0)  # mu [-]: Den Hartog absorbers have 0.01-0.25; none outweighs its plant
 PLANETS = Range(1, 64)  # [-]: stages have 3 to about 12; the tip-circle check rejects what does not fit
@@ -210,6 +213,10 @@ def _planet_angles(v):
 
 def _dofs(v):
     return None if v in (1, 6) else "must be 1 (torsional) or 6 (shafts as rigid bodies on bearings)"
+
+
+def _inertia_model(v):
+    return None if v in ("ring", "paper") else "must be 'ring' (the stated geometry) or 'paper' (eq. 11 as printed)"
 
 
 def _orders(v):
@@ -283,7 +290,9 @@ SCHEMA = {
     "absorber": {"shaft": (str, False, None), "orders": (list, False, _orders),
                  "aspect_ratio": (float, False, ASPECT_RATIO),
                  "max_amplitude_Nm": (float, False, Range(0.0, TORQUE.high, open_low=True)),
-                 "include_rotor_inertia": (bool, False, None)},
+                 "include_rotor_inertia": (bool, False, None), "inertia_model": (str, False, _inertia_model),
+                 "thickness_ratio": (float, False, THICKNESS_RATIO), "back_iron_ratio": (float, False, BACK_IRON_RATIO),
+                 "envelope_radius_m": (float, False, ENVELOPE), "envelope_length_m": (float, False, ENVELOPE)},
     "tmd": {"shaft": (str, False, None), "target_order": (float, True, TARGET_ORDER),
             "inertia_kg_m2": (float, False, INERTIA), "mass_ratio": (float, False, MASS_RATIO),
             "variants": (dict, False, None)},
