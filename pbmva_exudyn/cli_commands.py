@@ -63,15 +63,16 @@ def _solver(args):
                           progress=args.log_level <= logging.INFO)
 
 
-def _dofs(args, model, plant) -> int:
-    """The kinematic level of --dofs or the model file, checked on ``plant`` (one line naming the file)."""
+def _dofs(args, model, plant, time_domain: bool = True) -> int:
+    """The kinematic level of --dofs or the model file, checked on ``plant`` for a run (``time_domain``) or
+    for the linear analyses (one line naming the file)."""
     from .drivetrain.description.components import DrivetrainError
     from .drivetrain.plant.lateral_model import check_sixdof
 
     dofs = getattr(args, "dofs", None) or model.dofs
     if dofs == 6:
         try:
-            check_sixdof(plant)
+            check_sixdof(plant, time_domain)
         except DrivetrainError as err:
             raise InputError(f"--dofs 6: {model.path}: {err}") from None
     return dofs
@@ -308,7 +309,7 @@ def cmd_modes(args):
     for shaft in grounded:
         if shaft not in plant.shafts:
             raise InputError(f"--grounded {shaft!r}: not a shaft of {model.name!r} (shafts: {', '.join(plant.shafts)})")
-    dofs = _dofs(args, model, plant)
+    dofs = _dofs(args, model, plant, time_domain=False)
     if dofs == 6:
         from .drivetrain.plant.lateral_model import format_table, sixdof_mode_table, table_json
 

@@ -229,14 +229,16 @@ def test_an_unheld_shaft_is_named_at_its_bearing():
     assert parse_model(text.replace("dofs = 6", "dofs = 1"), "free.toml").dofs == 1
 
 
-def test_a_planetary_stage_is_refused_at_six_dof():
-    """Planetary stages stay torsional: at dofs = 6 the first one is named at its key."""
-    text = open("models/nrel_5mw_gearbox.toml").read()
-    assert parse_model(text, "nrel.toml").dofs == 1
-    with pytest.raises(ModelFileError) as err:
-        parse_model(text.replace('name = "nrel_5mw_gearbox"', 'name = "nrel_5mw_gearbox"\ndofs = 6', 1), "nrel.toml")
-    assert str(err.value).startswith("nrel.toml: planetary[0].name = ")
-    assert "planetary stages are torsional only" in str(err.value)
+def test_a_planetary_stage_is_refused_by_the_six_dof_time_domain():
+    """Planetary stages join the 6-DOF modes as planar stages (tests/test_lin_parker.py); the time domain
+    names the first one at its key."""
+    from pbmva_exudyn.drivetrain.plant.lateral_model import check_sixdof
+
+    model = parse_model(open("models/lin_parker_1999.toml").read(), "lp.toml")
+    assert model.dofs == 6
+    with pytest.raises(c.DrivetrainError) as err:
+        check_sixdof(model.drivetrain)
+    assert str(err.value).startswith("PlanetaryStage 'stage': name = 'stage': the 6-DOF time domain takes no")
 
 
 @pytest.mark.parametrize("model_line, extra, message", BAD)

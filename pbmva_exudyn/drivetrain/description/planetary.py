@@ -41,6 +41,9 @@ from ...gears.geometry import GearGeometry
 MEMBERS = ("sun", "ring", "carrier")
 """The coaxial members of a stage."""
 
+PLANAR_BODIES = MEMBERS + ("planet",)
+"""The bodies of a stage that may have bearings and move in its plane at 6 DOF."""
+
 CENTRE_DISTANCE_TOLERANCE = 1e-6
 """Relative difference allowed between the sun-planet and ring-planet working centre distances [-]."""
 
@@ -118,6 +121,21 @@ class PlanetaryStage:
         ISO 6336 C_M and C_R [-].
     constant_stiffness : bool
         K_ave in every mesh.
+    mesh_stiffness, ring_mesh_stiffness : float, optional
+        K_ave of the sun-planet and of the ring-planet meshes [N/m] in place of ISO 6336's (a
+        published example's numbers); the ring's defaults to ``mesh_stiffness``.
+    sun_mass, ring_mass, carrier_mass : float, optional
+        Of the member bodies in their plane [kg] (the 6-DOF level); the sun's by default a solid
+        disc of its pitch radius, the ring's and carrier's must be given where they have bearings.
+    sun_bearing_stiffness, ring_bearing_stiffness, carrier_bearing_stiffness : float, optional
+        Radial stiffness of each member's bearing to the housing [N/m], the same in every radial
+        direction (the 6-DOF level). A member without one is held on the stage axis.
+    planet_bearing_stiffness : float, optional
+        Radial stiffness of each planet's bearing on its carrier pin [N/m]; without one the planets
+        move with the carrier.
+    support_stiffness : float, optional
+        Torsional stiffness of the fixed member's support to the housing [Nm/rad] (the 6-DOF
+        level); without one it is held at angle 0, as the torsional level always holds it.
     """
 
     name: str
@@ -141,6 +159,16 @@ class PlanetaryStage:
     theoretical_factor: float = 0.8
     blank_factor: float = 1.0
     constant_stiffness: bool = False
+    mesh_stiffness: float | None = None
+    ring_mesh_stiffness: float | None = None
+    sun_mass: float | None = None
+    ring_mass: float | None = None
+    carrier_mass: float | None = None
+    sun_bearing_stiffness: float | None = None
+    ring_bearing_stiffness: float | None = None
+    carrier_bearing_stiffness: float | None = None
+    planet_bearing_stiffness: float | None = None
+    support_stiffness: float | None = None
 
     def problems(self):
         """``(field, problem)`` of the first thing wrong with the stage, or None."""
@@ -163,7 +191,21 @@ class PlanetaryStage:
                 return f"{member}_shaft", "is the name of one of the stage's planet shafts"
         if isinstance(self.planets, bool) or not isinstance(self.planets, int) or self.planets < 1:
             return "planets", "must be a whole number >= 1"
-        return self._geometry_problems()
+        return self._geometry_problems() or self._planar_problems()
+
+    def _planar_problems(self):
+        for name in ("mesh_stiffness", "ring_mesh_stiffness", "support_stiffness"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                return name, "must be finite and > 0 (leave it out for the default)"
+        for body in PLANAR_BODIES:
+            stiffness = getattr(self, f"{body}_bearing_stiffness")
+            if stiffness is not None and not (math.isfinite(stiffness) and stiffness >= 0):
+                return f"{body}_bearing_stiffness", "must be finite and >= 0"
+            if stiffness is not None and not (self.body_mass(body) or 0.0) > 0:
+                return f"{body}_mass", (f"the {body} has a bearing, so it moves in its plane at 6 DOF: give "
+                                        f"{body}_mass > 0")
+        return None
 
     def _geometry_problems(self):
         z_s, z_p, z_r = self.sun.teeth, self.planet.teeth, self.ring.teeth
@@ -265,6 +307,22 @@ class PlanetaryStage:
         """[kg]; by default rho pi b r^2 of the pitch radius."""
         p = self.planet
         return p.density * math.pi * p.face_width * p.pitch_radius**2 if self.planet_mass is None else self.planet_mass
+
+    def body_mass(self, body: str) -> float | None:
+        """In-plane mass of a member or of one planet (:data:`PLANAR_BODIES`) [kg], None if not known."""
+        if body == "planet":
+            return self.planet_body_mass
+        mass = getattr(self, f"{body}_mass")
+        if mass is None and body == "sun":
+            return self.sun.density * math.pi * self.sun.face_width * self.sun.pitch_radius**2
+        return mass
+
+    def body_name(self, body: str, planet: int = 0) -> str:
+        """The coordinate prefix of a body: a free member's shaft, ``"<stage>.<member>"`` of the fixed one,
+        ``"<stage>.planet<n>"`` of planet ``planet`` (from 0)."""
+        if body == "planet":
+            return self.planet_shafts[planet]
+        return self.member_shaft(body) or f"{self.name}.{body}"
 
     def body_inertia(self, member: str) -> float:
         """Inertia of a member's own body [kg m^2]; the carrier's with the planets' ``N m_p a^2``."""

@@ -107,7 +107,11 @@ _STAGE_FIELDS = {
     "planet_inertia_kg_m2": "planet_inertia", "planet_mass_kg": "planet_mass", "sun_inertia_kg_m2": "sun_inertia",
     "ring_inertia_kg_m2": "ring_inertia", "damping_ratio": "damping_ratio", "ring_damping_ratio": "ring_damping_ratio",
     "theoretical_factor": "theoretical_factor", "blank_factor": "blank_factor",
-    "constant_stiffness": "constant_stiffness"}
+    "constant_stiffness": "constant_stiffness", "mesh_stiffness_N_per_m": "mesh_stiffness",
+    "ring_mesh_stiffness_N_per_m": "ring_mesh_stiffness", "support_stiffness_Nm_per_rad": "support_stiffness",
+    **{f"{body}_mass_kg": f"{body}_mass" for body in ("sun", "ring", "carrier")},
+    **{f"{body}_bearing_stiffness_N_per_m": f"{body}_bearing_stiffness"
+       for body in ("sun", "ring", "carrier", "planet")}}
 # PlanetaryStage field -> the key a problem of it is reported at
 _STAGE_KEYS = {**{field: key for key, field in _STAGE_FIELDS.items()}, "sun": "teeth_sun", "ring": "teeth_ring",
                "planet_angles": "planet_angles_deg"}
@@ -173,7 +177,7 @@ def _drivetrain(reader, tables):
         drivetrain = c.Drivetrain(tables["model"]["name"], tuple(e for *_, e in labelled),
                                   tables["model"].get("description", ""))
         if tables["model"].get("dofs", 1) == 6:
-            check_sixdof(drivetrain)
+            check_sixdof(drivetrain, time_domain=False)
         return drivetrain
     except c.DrivetrainError as err:
         kind, i, d, _ = labelled[err.index]

@@ -261,7 +261,12 @@ SCHEMA = {
         "sun_inertia_kg_m2": (float, False, INERTIA), "ring_inertia_kg_m2": (float, False, ROTOR_INERTIA),
         "damping_ratio": (float, True, DAMPING_RATIO), "ring_damping_ratio": (float, False, DAMPING_RATIO),
         "theoretical_factor": (float, False, FACTOR), "blank_factor": (float, False, FACTOR),
-        "constant_stiffness": (bool, False, None),
+        "constant_stiffness": (bool, False, None), "mesh_stiffness_N_per_m": (float, False, STIFFNESS),
+        "ring_mesh_stiffness_N_per_m": (float, False, STIFFNESS),
+        **{f"{body}_mass_kg": (float, False, MASS) for body in ("sun", "ring", "carrier")},
+        **{f"{body}_bearing_stiffness_N_per_m": (float, False, BEARING_STIFFNESS)
+           for body in ("sun", "ring", "carrier", "planet")},
+        "support_stiffness_Nm_per_rad": (float, False, STIFFNESS),
     },
     "shaft_spring": {"name": (str, True, None), "shaft_a": (str, True, None), "shaft_b": (str, True, None),
                      "stiffness_Nm_per_rad": (float, True, STIFFNESS),

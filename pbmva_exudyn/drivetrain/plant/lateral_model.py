@@ -52,13 +52,40 @@ import scipy.linalg
 from ..description import components as c
 from . import mode_table
 from ..description.bearings import LATERAL, disc_mass, point_matrix
+from ..description.planetary import MEMBERS, PLANAR_BODIES
 from .gear_pair import MeshParameters
 from .modal import LinearModel, eigen_modes, linear_model, state_eigen
 from .plant import resolve
-from ...gears import geometry
+from ...gears import geometry, internal
 
-KINDS = {"x": "lateral", "y": "lateral", "z": "axial", "tilt_x": "tilting", "tilt_y": "tilting"}
+KINDS = {"x": "lateral", "y": "lateral", "z": "axial", "tilt_x": "tilting", "tilt_y": "tilting", "spin": "torsional"}
 """What motion each lateral coordinate is, for naming modes (spins are ``"torsional"``)."""
+
+PLANAR = ("x", "y")
+"""The in-plane coordinates of a planetary stage's body (:func:`planar_coordinates`)."""
+
+
+@dataclass(frozen=True)
+class PlanarSupport:
+    """A planetary stage's bearing, or the torsional support of its fixed member, at 6 DOF.
+
+    Attributes
+    ----------
+    name : str
+        ``"<stage>.<member>_bearing"``, ``"<stage>.planet<n>_bearing"`` or ``"<stage>.<member>_support"``.
+    rows : ndarray
+        Its deflection over ``Q``: ``(2, n)`` in the housing's x and y [m], or ``(1, n)`` [rad].
+    stiffness : float
+        [N/m] or [Nm/rad].
+    """
+
+    name: str
+    rows: np.ndarray
+    stiffness: float
+
+    def forces(self, q) -> np.ndarray:
+        """What the body puts on the housing (a planet on its carrier pin) [N] or [Nm] at ``Q`` (rows first)."""
+        return self.stiffness * (self.rows @ q)
 
 
 @dataclass(frozen=True)
@@ -85,6 +112,10 @@ class LateralModel:
         Shaft -> +1 or -1, its direction of rotation about the housing's z axis.
     origins : dict
         Shaft -> axial position of its coordinates' origin, the centre of mass of its gear blanks [m].
+    spin_mass : dict
+        Spin coordinate -> its mass coupling to ``Q`` (a carrier's spin moves its planets) [kg m].
+    supports : tuple of PlanarSupport
+        The planetary stages' bearings and torsional supports.
     """
 
     shafts: tuple
@@ -98,6 +129,8 @@ class LateralModel:
     meshes: tuple
     spin_signs: dict
     origins: dict
+    spin_mass: dict = dataclasses.field(default_factory=dict)
+    supports: tuple = ()
 
     @property
     def inverse(self) -> np.ndarray:
@@ -125,11 +158,16 @@ def spin_signs(drivetrain: c.Drivetrain) -> dict:
         todo.append(shaft)
         while todo:
             here = todo.pop()
-            for e in drivetrain.of_type(c.GearMesh, c.ShaftSpring):
-                ends = ((drivetrain[e.driver].shaft, drivetrain[e.driven].shaft) if isinstance(e, c.GearMesh)
-                        else (e.shaft_a, e.shaft_b))
+            for e in drivetrain.of_type(c.GearMesh, c.ShaftSpring, c.PlanetaryStage):
+                if isinstance(e, c.PlanetaryStage):
+                    # one common sense of the stage axis for all its angles
+                    links = [(here, other) for other in e.coordinates if here in e.coordinates]
+                else:
+                    ends = ((drivetrain[e.driver].shaft, drivetrain[e.driven].shaft) if isinstance(e, c.GearMesh)
+                            else (e.shaft_a, e.shaft_b))
+                    links = [ends, ends[::-1]]
                 flip = -1.0 if isinstance(e, c.GearMesh) else 1.0
-                for a, b in (ends, ends[::-1]):
+                for a, b in links:
                     if a == here and b not in signs:
                         signs[b] = flip * signs[a]
                         todo.append(b)
@@ -189,18 +227,121 @@ def _shaft_body(drivetrain: c.Drivetrain, shaft: str) -> tuple:
     return mass, stiffness, damping
 
 
-def check_sixdof(drivetrain: c.Drivetrain):
+def planar_coordinates(stage: c.PlanetaryStage) -> tuple:
+    """The coordinates a planetary stage adds to ``Q`` at 6 DOF: ``"<body>.x"``, ``"<body>.y"`` of each body with a
+    bearing (:meth:`~pbmva_exudyn.drivetrain.description.planetary.PlanetaryStage.body_name`; a planet's relative to
+    its carrier pin), then ``"<body>.spin"`` of a fixed member on a torsional support."""
+    names = []
+    for body in PLANAR_BODIES:
+        if getattr(stage, f"{body}_bearing_stiffness") is not None:
+            count = stage.planets if body == "planet" else 1
+            names += [f"{stage.body_name(body, n)}.{q}" for n in range(count) for q in PLANAR]
+    if stage.support_stiffness is not None:
+        names.append(f"{stage.body_name(stage.fixed)}.spin")
+    return tuple(names)
+
+
+def _tangent(angle: float) -> np.ndarray:
+    """The unit vector at right angles to the radius at ``angle``, in its positive sense."""
+    return np.array([-math.sin(angle), math.cos(angle)])
+
+
+def _planar_stage(stage: c.PlanetaryStage, index: dict, sense: float) -> tuple:
+    """``(mass, stiffness, spin_mass, rows, supports)`` of a stage's in-plane bodies over ``Q`` (``index``: name ->
+    row), ``sense`` the stage's positive sense about the housing's z axis.
+
+    The planar model of Lin and Parker (1999, see :mod:`~pbmva_exudyn.drivetrain.description.planetary`) in the
+    stage's own frame (x, y of the housing, y mirrored when ``sense`` is -1): planet n at ``psi_n`` on the carrier
+    radius a moves by ``d_n = c + a theta_c t_n + r_n`` (``c`` the carrier's translation, ``t_n`` the tangent at
+    ``psi_n``, ``r_n`` its own coordinates, the deflection of its bearing), so its bearing spring is ``k_p |r_n|^2``
+    and its kinetic energy ``m_p |c' + a theta_c' t_n + r_n'|^2 / 2``: the ``a^2 theta_c'^2`` part is the torsional
+    level's ``N m_p a^2`` on the carrier, the rest couples the carrier's spin to ``Q``. A mesh's deflection is the
+    torsional level's (planet angles absolute) plus the flank's sign times ``n . (d_member - c - r_n)``, ``n`` the
+    line of action ``t(psi_n - alpha_s)`` of a sun mesh and ``t(psi_n + alpha_r)`` of a ring mesh (mirrored for
+    the other flank, ``alpha`` the working pressure angles); the ``a theta_c t_n`` part of ``d_n`` gives the
+    carrier's torsional lever ``-(rb_s + rb_p)``, ``-(rb_r - rb_p)``.
+    """
+    n = len(index)
+    frame = np.diag([1.0, sense])
+
+    def translation(body: str) -> np.ndarray:
+        """``(2, n)``: the stage-frame displacement of a body's centre (0 for one held on the axis)."""
+        out = np.zeros((2, n))
+        if f"{body}.x" in index:
+            out[:, [index[f"{body}.x"], index[f"{body}.y"]]] = frame
+        return out
+
+    def spin(member: str) -> np.ndarray:
+        """``(n,)``: a fixed member's angle on its support over ``Q`` (0 where it is held rigidly or is free)."""
+        out = np.zeros(n)
+        if f"{stage.body_name(member)}.spin" in index:
+            out[index[f"{stage.body_name(member)}.spin"]] = 1.0
+        return out
+
+    mass, stiffness, supports = np.zeros((n, n)), np.zeros((n, n)), []
+    moves = {m: translation(stage.body_name(m)) for m in MEMBERS}
+    for member in MEMBERS:
+        k = getattr(stage, f"{member}_bearing_stiffness")
+        if k is not None:
+            mass += stage.body_mass(member) * moves[member].T @ moves[member]
+            stiffness += k * moves[member].T @ moves[member]
+            supports.append(PlanarSupport(f"{stage.name}.{member}_bearing", frame @ moves[member], k))
+    fixed = spin(stage.fixed)
+    if stage.support_stiffness is not None:
+        mass += stage.body_inertia(stage.fixed) * np.outer(fixed, fixed)
+        stiffness += stage.support_stiffness * np.outer(fixed, fixed)
+        supports.append(PlanarSupport(f"{stage.name}.{stage.fixed}_support", fixed[None, :], stage.support_stiffness))
+    a, m_p = stage.centre_distance, stage.planet_body_mass
+    carrier = moves["carrier"]
+    carrier_spin = spin("carrier")
+    spin_mass = np.zeros(n)
+    rb_s, rb_p, rb_r = (g.base_radius for g in (stage.sun, stage.planet, stage.ring))
+    alpha_s = geometry.working_pressure_angle(stage.sun, stage.planet)
+    alpha_r = internal.working_pressure_angle(stage.planet, stage.ring)
+    flank, rows = stage.flank, {}
+    for i, (planet, psi) in enumerate(zip(stage.planet_shafts, stage.angles)):
+        own = translation(planet)
+        path = carrier + own
+        tangent = _tangent(psi) @ path
+        mass += m_p * path.T @ path
+        # the carrier's a^2 m_p theta_c'^2 is in its spin inertia (body_inertia), on Q where it is fixed
+        mass += m_p * a * (np.outer(carrier_spin, tangent) + np.outer(tangent, carrier_spin))
+        spin_mass += m_p * a * tangent
+        if stage.planet_bearing_stiffness is not None:
+            stiffness += stage.planet_bearing_stiffness * own.T @ own
+            supports.append(PlanarSupport(f"{planet}_bearing", frame @ own, stage.planet_bearing_stiffness))
+        for kind, line, lever, planet_lever in (("sun", psi - flank * alpha_s, rb_s, rb_p),
+                                                ("ring", psi + flank * alpha_r, rb_r, -rb_p)):
+            row = _tangent(line) @ (moves[kind] - path)
+            row += lever * spin(kind) - (lever + planet_lever) * carrier_spin
+            rows[f"{stage.name}.{kind}-planet{i + 1}"] = flank * row
+    spin_shaft = stage.member_shaft("carrier")
+    return mass, stiffness, ({spin_shaft: spin_mass} if spin_shaft else {}), rows, supports
+
+
+def check_sixdof(drivetrain: c.Drivetrain, time_domain: bool = True):
     """Raise :class:`~pbmva_exudyn.drivetrain.description.components.DrivetrainError` where the 6-DOF level cannot be
     built.
 
-    A planetary stage stays torsional-only; every shaft carrying a meshing gear must be held by
-    its bearings in all five lateral directions (radial stiffness at two positions or tilting
-    stiffness, and axial stiffness).
+    Every shaft carrying a meshing gear must be held by its bearings in all five lateral directions
+    (radial stiffness at two positions or tilting stiffness, and axial stiffness). A planetary stage
+    joins the level as a planar stage (its modes and statics); a member of it may not sit on a shaft
+    with a gear of a parallel mesh. The time domain (``time_domain``) takes no planetary stage: the
+    planets' masses couple the carrier's spin to the lateral coordinates, which the builder's
+    separate spin and lateral elements cannot carry.
     """
+    lateral = set(_lateral_shafts(drivetrain))
     for i, e in enumerate(drivetrain.elements):
+        if isinstance(e, c.PlanetaryStage) and time_domain:
+            raise c.DrivetrainError(i, e, "name", "the 6-DOF time domain takes no planetary stage (its planets' "
+                                    "mass couples the carrier spin to the lateral coordinates): simulate it with "
+                                    "dofs = 1; its 6-DOF modes are in pbmva modes")
         if isinstance(e, c.PlanetaryStage):
-            raise c.DrivetrainError(i, e, "name", "planetary stages are torsional only: simulate this drivetrain "
-                                    "with dofs = 1")
+            for member in e.free_members:
+                if e.member_shaft(member) in lateral:
+                    raise c.DrivetrainError(i, e, f"{member}_shaft", "also carries a gear of a parallel mesh: at "
+                                            "6 DOF a stage's members have shafts of their own (join them by a "
+                                            "shaft_spring)")
     for shaft in _lateral_shafts(drivetrain):
         _, stiffness, _ = _shaft_body(drivetrain, shaft)
         if not _held(stiffness):
@@ -249,19 +390,25 @@ def _lateral_shafts(drivetrain: c.Drivetrain) -> list:
 
 
 @functools.lru_cache(maxsize=256)
-def lateral_model(drivetrain: c.Drivetrain) -> LateralModel:
-    """The :class:`LateralModel` of a drivetrain (after :func:`check_sixdof`)."""
-    check_sixdof(drivetrain)
+def lateral_model(drivetrain: c.Drivetrain, time_domain: bool = True) -> LateralModel:
+    """The :class:`LateralModel` of a drivetrain (after :func:`check_sixdof` with ``time_domain``).
+
+    With ``time_domain`` False (the modes and statics) planetary stages join as planar stages, the
+    coordinates ``eta`` are ``Q`` itself and ``meshes`` the torsional level's (no builder reads them).
+    """
+    check_sixdof(drivetrain, time_domain)
     shafts = tuple(_lateral_shafts(drivetrain))
-    n = 5 * len(shafts)
+    stages = drivetrain.of_type(c.PlanetaryStage)
+    physical = tuple(f"{s}.{q}" for s in shafts for q in LATERAL)
+    physical += tuple(name for stage in stages for name in planar_coordinates(stage))
+    n = len(physical)
     mass, stiffness, damping = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
     for i, shaft in enumerate(shafts):
         block = slice(5 * i, 5 * i + 5)
         mass[block, block], stiffness[block, block], damping[block, block] = _shaft_body(drivetrain, shaft)
     signs = spin_signs(drivetrain)
     origins = {s: shaft_origin(drivetrain, s) for s in shafts}
-    rows, meshes = {}, []
-    torsional = {p.name: p for p in resolve(drivetrain).meshes}
+    rows, spin_mass, supports = {}, {}, []
     for mesh in drivetrain.of_type(c.GearMesh):
         row = np.zeros(n)
         parts = mesh_rows(drivetrain, mesh, signs[drivetrain[mesh.driver].shaft], origins)
@@ -269,25 +416,38 @@ def lateral_model(drivetrain: c.Drivetrain) -> LateralModel:
             i = shafts.index(drivetrain[gear].shaft)
             row[5 * i: 5 * i + 5] = part
         rows[mesh.name] = row
-        meshes.append(lateral_mesh(torsional[mesh.name]))
+    index = {name: i for i, name in enumerate(physical)}
+    for stage in stages:
+        stage_mass, stage_stiffness, coupling, stage_rows, stage_supports = _planar_stage(
+            stage, index, signs[stage.coordinates[0]])
+        mass, stiffness = mass + stage_mass, stiffness + stage_stiffness
+        spin_mass.update(coupling)
+        rows.update(stage_rows)
+        supports += stage_supports
+    torsional = resolve(drivetrain).meshes
+    rows = {p.name: rows[p.name] for p in torsional}
+    if not time_domain:
+        return LateralModel(shafts, physical, physical, mass, stiffness, damping, rows, np.eye(n), tuple(torsional),
+                            signs, origins, spin_mass, tuple(supports))
+    meshes = tuple(lateral_mesh(p) for p in torsional)
     approach = np.array(list(rows.values())).reshape(len(rows), n)
     rest = scipy.linalg.null_space(approach)
     if rest.shape[1] != n - len(rows):
         raise ValueError(f"drivetrain {drivetrain.name!r}: the meshes' lateral rows are dependent (more meshes on "
                          "one shaft than its five lateral coordinates can carry apart)")
     names = tuple(f"{m}.lateral" for m in rows) + tuple(f"lateral.{k}" for k in range(rest.shape[1]))
-    physical = tuple(f"{s}.{q}" for s in shafts for q in LATERAL)
     return LateralModel(shafts, physical, names, mass, stiffness, damping, rows, np.vstack([approach, rest.T]),
-                        tuple(meshes), signs, origins)
+                        meshes, signs, origins)
 
 
 def sixdof_linear_model(drivetrain: c.Drivetrain, grounded=(), include_absorbers: bool = True) -> LinearModel:
     """``M q'' + D q' + K q = f`` over the torsional coordinates then the physical lateral ones ``Q``.
 
-    Meshes at K_ave couple the spins and ``Q`` through their full deflection rows.
+    Meshes at K_ave couple the spins and ``Q`` through their full deflection rows, a carrier's planets
+    its spin and ``Q`` through the mass (:attr:`LateralModel.spin_mass`).
     """
     torsional = linear_model(drivetrain, grounded, include_absorbers)
-    lateral = lateral_model(drivetrain)
+    lateral = lateral_model(drivetrain, time_domain=False)
     nt, n = len(torsional.names), len(torsional.names) + len(lateral.physical)
     names = list(torsional.names) + list(lateral.physical)
     index = {s: i for i, s in enumerate(torsional.names)}
@@ -302,7 +462,30 @@ def sixdof_linear_model(drivetrain: c.Drivetrain, grounded=(), include_absorbers
                 whole = spin + np.concatenate([np.zeros(nt), lateral.rows[p.name]])
                 m += getattr(p, part) * (np.outer(whole, whole) - np.outer(spin, spin))
         matrices.append(m)
+    for shaft, row in lateral.spin_mass.items():
+        if shaft in index:
+            matrices[0][index[shaft], nt:] += row
+            matrices[0][nt:, index[shaft]] += row
     return LinearModel(names, *matrices)
+
+
+def static_support_forces(drivetrain: c.Drivetrain, held: str, torques: dict) -> dict:
+    """What each planetary stage's bearing and support takes at 6 DOF in static equilibrium under ``torques``
+    (shaft -> torque on it [Nm]) with the shaft ``held`` at angle 0 (meshes at K_ave).
+
+    Returns
+    -------
+    dict
+        :class:`PlanarSupport` name -> the force its body puts on the housing (a planet on its pin), x and y
+        of the housing [N], or the support's torque (one entry) [Nm].
+    """
+    model = sixdof_linear_model(drivetrain, (held,))
+    lateral = lateral_model(drivetrain, time_domain=False)
+    load = np.zeros(len(model.names))
+    for shaft, torque in torques.items():
+        load[model.names.index(shaft)] += torque
+    q = np.linalg.solve(model.stiffness, load)[len(model.names) - len(lateral.physical):]
+    return {support.name: support.forces(q) for support in lateral.supports}
 
 
 EXCITED = 1e-9
@@ -326,7 +509,7 @@ def sixdof_modes(drivetrain: c.Drivetrain, all_modes: bool = False):
     eig, vectors = state_eigen(model, vectors=True)
     if all_modes:
         return eigen_modes(eig)
-    lateral = lateral_model(drivetrain)
+    lateral = lateral_model(drivetrain, time_domain=False)
     n, nt = len(model.names), len(model.names) - len(lateral.physical)
     index = {s: i for i, s in enumerate(model.names[:nt])}
     paths = [np.concatenate([p.lever_vector(index, nt), lateral.rows[p.name]]) for p in lateral.meshes]
@@ -346,8 +529,8 @@ def coordinate_kind(name: str) -> str:
 
 def _element_stiffnesses(drivetrain: c.Drivetrain, model: LinearModel) -> dict:
     """Element name -> its stiffness matrix over the coordinates of :func:`sixdof_linear_model`: meshes at
-    K_ave with their lateral rows, shaft and TMD springs, bearings, magnetic couplings."""
-    lateral = lateral_model(drivetrain)
+    K_ave with their lateral rows, shaft and TMD springs, bearings, magnetic couplings, planetary supports."""
+    lateral = lateral_model(drivetrain, time_domain=False)
     n, nt = len(model.names), len(model.names) - len(lateral.physical)
     torsional = mode_table.element_stiffnesses(drivetrain, model.names[:nt])
     index = {s: i for i, s in enumerate(model.names[:nt])}
@@ -366,6 +549,9 @@ def _element_stiffnesses(drivetrain: c.Drivetrain, model: LinearModel) -> dict:
             k[part, part] = (e.stiffness_matrix(origin) if isinstance(e, c.Bearing)
                              else point_matrix(e.position - origin, *e.coupling_stiffness(), 0.0))
             out[e.name] = k
+    for support in lateral.supports:
+        out[support.name] = np.zeros((n, n))
+        out[support.name][nt:, nt:] = support.stiffness * support.rows.T @ support.rows
     return out
 
 

@@ -69,9 +69,9 @@ def resolve_stage(drivetrain: Drivetrain, stage: PlanetaryStage, include_absorbe
     """The 2N planet meshes of a planetary stage (see :mod:`pbmva_exudyn.drivetrain.description.planetary`).
 
     Sun-planet meshes take ISO 6336 of the external pair, ring-planet meshes of the internal
-    pair (:func:`pbmva_exudyn.gears.internal.iso_mesh_stiffness`); ``equivalent_mass`` takes all
-    inertia on the mesh's coordinates, the damping the two gear bodies (a ring without inertia
-    of its own, or fixed, counts as rigid).
+    pair (:func:`pbmva_exudyn.gears.internal.iso_mesh_stiffness`), unless the stage gives their
+    K_ave; ``equivalent_mass`` takes all inertia on the mesh's coordinates, the damping the two gear
+    bodies (a ring without inertia of its own, or fixed, counts as rigid).
     """
     sun, planet, ring = stage.sun, stage.planet, stage.ring
     numbers = {}
@@ -92,6 +92,8 @@ def resolve_stage(drivetrain: Drivetrain, stage: PlanetaryStage, include_absorbe
     meshes = []
     for layout in stage.mesh_layouts():
         eps, iso, m_damping, zeta, overlap, rb_member = numbers[layout["kind"]]
+        given = stage.mesh_stiffness if layout["kind"] == "sun" else (stage.ring_mesh_stiffness or stage.mesh_stiffness)
+        k_ave = iso.k_ave if given is None else given
         inertias = [drivetrain.shaft_inertia(s, include_absorbers) for s in layout["shafts"]]
         m_eq = 1.0 / sum(lever**2 / j for lever, j in zip(layout["levers"], inertias))
         meshes.append(MeshParameters(
@@ -99,8 +101,8 @@ def resolve_stage(drivetrain: Drivetrain, stage: PlanetaryStage, include_absorbe
             driver_radius=planet.base_radius, driven_radius=rb_member, driver_teeth=planet.teeth,
             shafts=layout["shafts"], levers=layout["levers"], teeth=layout["teeth"],
             reference_shaft=layout["reference_shaft"], frame_shaft=layout["frame_shaft"], phase=layout["phase"],
-            contact_ratio=eps, overlap_ratio=overlap, base_helix_angle=planet.base_helix_angle, k_ave=iso.k_ave,
-            damping=2.0 * zeta * math.sqrt(iso.k_ave * m_damping), equivalent_mass=m_eq,
+            contact_ratio=eps, overlap_ratio=overlap, base_helix_angle=planet.base_helix_angle, k_ave=k_ave,
+            damping=2.0 * zeta * math.sqrt(k_ave * m_damping), equivalent_mass=m_eq,
             damping_basis="gear_pair", damping_mass=m_damping, backlash=0.0,
             constant_stiffness=stage.constant_stiffness, iso=iso, stage=stage.name))
     return meshes
