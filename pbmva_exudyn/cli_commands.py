@@ -148,6 +148,7 @@ def _write_result(result, args):
 
 def cmd_simulate(args):
     """One scenario run of a model, with an optional absorber."""
+    from .drivetrain.results.results import unresolved_orders
     from .drivetrain.solve import scenarios
 
     model = _load(args)
@@ -176,10 +177,12 @@ def cmd_simulate(args):
         rows += [(f"order {o} amplitude [kN] ({shaft})", a / 1e3) for o, a in amplitudes.items()]
         if "order_analysis_error" in mesh:
             rows.append(("order amplitudes", "none (see the warning)"))
-            logger.warning("%s", mesh["order_analysis_error"])
         title = f"mesh {name}" if len(meshes) > 1 else None
         _print_table(title or f"{model.name}: {args.scenario} scenario, {m['steps']} steps of {m['step_s']:.3g} s "
                      f"in {m['solve_time_s']:.2f} s", rows)
+    unresolved = unresolved_orders(meshes)
+    if unresolved:
+        logger.warning("%s", unresolved)
     if len(meshes) > 1:
         print(f"{model.name}: {args.scenario} scenario, {len(meshes)} meshes, {m['steps']} steps of "
               f"{m['step_s']:.3g} s in {m['solve_time_s']:.2f} s"

@@ -92,8 +92,14 @@ def test_bad_input_is_one_value_error(runs, tmp_path):
     with pytest.raises(ValueError, match="other.json: kind = 'figure': none of result, sweep, runup, design_table"):
         check_files(tmp_path / "other.json", tmp_path / "sweep.json")
     write_json(tmp_path / "summary.json", runs["nominal"].summary())
-    with pytest.raises(ValueError, match="summary.json: header: missing, and the layout is none of"):
+    with pytest.raises(ValueError, match="summary.json' is a result, .*sweep.json' a sweep: they cannot be compared"):
         check_files(tmp_path / "summary.json", tmp_path / "sweep.json")
+    write_json(tmp_path / "loose.json", {"p2p": 1.0})
+    with pytest.raises(ValueError, match="loose.json: header: missing, and the layout is none of a run summary"):
+        check_files(tmp_path / "loose.json", tmp_path / "sweep.json")
+    write_json(tmp_path / "broken.json", dict(runs["nominal"].summary(), window_s=["a", "b"]))
+    with pytest.raises(ValueError, match="broken.json: not a readable summary file"):
+        check_files(tmp_path / "broken.json", tmp_path / "summary.json")
     with pytest.raises(ValueError, match="cannot compare a dict"):
         assert_matches({"p2p": 1.0}, tmp_path / "sweep.json")
 
@@ -209,3 +215,41 @@ def test_check_command_as_a_process(runs, tmp_path):
                            str(tmp_path / "ref.npz"), "--metrics", "settings/speed_rpm"],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 1 and done.stdout.splitlines()[2].split()[1:5] == ["980", "1000", "-20", "-2.000"]
+
+
+def test_check_compares_one_run_across_its_three_formats(runs, tmp_path, capsys):
+    """The summary of ``simulate --json``, the NPZ and the header JSON of one run hold the same
+    metrics, each way round; another run is out of tolerance in every format."""
+    formats = {}
+    for name, run in runs.items():
+        run.save_json(tmp_path / f"{name}_summary.json")
+        run.save(tmp_path / f"{name}.npz")
+        run.save(tmp_path / f"{name}.json")
+        formats[name] = [tmp_path / f"{name}{suffix}" for suffix in ("_summary.json", ".npz", ".json")]
+    metrics = [read_metrics(path) for path in formats["nominal"]]
+    assert metrics[0] == metrics[1] == metrics[2] and len(metrics[0][1]) > 20
+    assert {"stage/contact_force_p2p_N", "window_s", "settings/step_s"} <= set(metrics[0][1])
+    for new in formats["nominal"]:
+        for reference in formats["nominal"]:
+            assert _check([new, "--against", reference, "--rtol", "0"], capsys)[0] == 0
+        for reference in formats["slower"]:
+            status, out, _ = _check([new, "--against", reference], capsys)
+            assert status == 1 and "settings/speed_rpm" in "\n".join(out)
+
+
+def test_a_run_with_unresolved_orders_says_so_in_one_line(capsys):
+    """The two-stage example over one motor revolution: stage 2's orders (6.33 per motor
+    revolution) complete no whole cycles, on the middle shaft (19) they do."""
+    assert main(["simulate", "two_stage_gearbox", "--revolutions", "1"]) == 0
+    lines = [line for line in capsys.readouterr().err.splitlines() if "no order analysis" in line]
+    assert lines == ["pbmva: no order analysis on shaft 'motor' for 1 of 2 meshes (stage2): orders do not all "
+                     "complete whole cycles within 1 revolutions; they are whole on shaft 'middle' (stage2): see "
+                     "--order-shaft"]
+
+
+@pytest.mark.slow
+def test_the_nrel_gearbox_warns_once_for_its_twelve_planet_meshes(capsys):
+    assert main(["simulate", "nrel_5mw_gearbox"]) == 0
+    lines = [line for line in capsys.readouterr().err.splitlines() if "no order analysis" in line]
+    assert len(lines) == 1 and "for 12 of 13 meshes" in lines[0] and "stage1.sun-planet1" in lines[0]
+    assert "stage3" not in lines[0].split("):")[0]

@@ -3,10 +3,12 @@
 A result to compare is a saved file or the object itself, of one of four kinds; every number
 in it is a metric, named by the path of keys to it:
 
-- ``result`` (:meth:`~pbmva_exudyn.drivetrain.results.results.Result.save`, NPZ or JSON): per mesh its
-  metrics (``stage/contact_force_p2p_N``, ``stage/order_amplitudes_N/25``), ``window_s`` (the
-  length of the evaluation window [s]) and the run's settings (``settings/step_s``,
-  ``settings/ki_Nm_per_rad``, ...); a file's are the metrics saved in it;
+- ``result`` (:meth:`~pbmva_exudyn.drivetrain.results.results.Result.save`, NPZ or JSON, or the
+  summary JSON of ``pbmva simulate --json``, :meth:`~pbmva_exudyn.drivetrain.results.results.Result.save_json`):
+  per mesh its metrics (``stage/contact_force_p2p_N``, ``stage/order_amplitudes_N/25``), ``window_s``
+  (the length of the evaluation window [s]) and the run's settings (``settings/step_s``,
+  ``settings/ki_Nm_per_rad``, ...); a file's are the metrics saved in it, so the three formats of
+  one run compare equal (the summary's bearing forces, which the other two do not hold, are left out);
 - ``sweep`` (:func:`~pbmva_exudyn.analysis.analysis_files.save_sweep`): every point's metrics,
   ``original/15000Nm/900rpm/contact_force_p2p_N``;
 - ``runup`` (:func:`~pbmva_exudyn.analysis.analysis_files.save_runup`): the analysis's metrics
@@ -36,6 +38,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import shutil
 from pathlib import Path
 
@@ -59,6 +62,27 @@ UNCOMPARED = frozenset({"solve_time_s", "wall_time_s"})
 
 def _result_tree(metrics: dict, window, settings: dict) -> dict:
     return {**metrics, "window_s": window[1] - window[0], "settings": settings}
+
+
+SUMMARY_KEYS = frozenset({"scenario", "model", "meshes", "window_s"})
+"""Keys of a run's summary JSON that are not its settings."""
+
+_BEARING_KEY = re.compile(r"(bearing|absorber_path)_(force_mean|force_p2p|order_amplitudes)_N")
+
+
+def _is_summary(doc) -> bool:
+    """Whether a JSON document is a run's summary (:meth:`Result.summary`, no header)."""
+    return isinstance(doc, dict) and isinstance(doc.get("meshes"), dict) and isinstance(doc.get("window_s"), list) \
+        and isinstance(doc.get("scenario"), str)
+
+
+def _summary_tree(doc: dict) -> dict:
+    """The tree of a run's summary, keyed as a saved result's: the summary repeats the first
+    mesh's metrics and spreads the settings at its top level."""
+    first = next(iter(doc["meshes"].values()), {})
+    settings = {k: v for k, v in doc.items()
+                if k not in SUMMARY_KEYS and k not in first and not _BEARING_KEY.fullmatch(k)}
+    return _result_tree(doc["meshes"], doc["window_s"], settings)
 
 
 def _tree(source) -> tuple[str, dict]:
@@ -97,18 +121,24 @@ def file_kind(path) -> str:
         return kind
     if isinstance(doc, list):
         return "design_table"
+    if _is_summary(doc):
+        return "result"
     if isinstance(doc, dict) and "order_slices" in doc:
         return "runup"
     if isinstance(doc, dict) and isinstance(doc.get("settings"), dict) and "speed_fractions" in doc["settings"]:
         return "sweep"
-    raise ValueError(f"{path}: header: missing, and the layout is none of a sweep, run-up or design table")
+    raise ValueError(f"{path}: header: missing, and the layout is none of a run summary (simulate --json), sweep, "
+                     "run-up or design table")
 
 
 def read_metrics(source) -> tuple[str, dict]:
     """``(kind, {metric path: value})`` of a result object or a saved file."""
     if isinstance(source, (str, os.PathLike)):
         kind = file_kind(source)
-        if kind == "result":
+        if kind == "result" and Path(source).suffix.lower() == ".json" and _is_summary(doc := read_json(source)):
+            with reading(source, "summary", 0):
+                tree = _summary_tree(doc)
+        elif kind == "result":
             doc = read_result_document(source)
             with reading(source, "result", doc["header"]["format_version"]):
                 p = doc["result"]

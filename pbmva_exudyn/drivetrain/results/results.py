@@ -12,6 +12,7 @@ Example
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,6 +24,43 @@ from ..plant.gear_pair import MeshParameters
 from ..plant.plant import resolve
 from ..files.result_files import load_result, save_result
 from ...signals.extremes import vertex_extremes
+
+
+def unresolved_orders(meshes: dict) -> str | None:
+    """One line for all the meshes of a run whose order analysis failed, or None: the order shaft,
+    the meshes, the reasons, and the shafts on which their orders are whole.
+
+    Parameters
+    ----------
+    meshes : dict
+        Mesh name -> :meth:`Result.metrics` (the ``meshes`` of :meth:`Result.summary`).
+
+    Examples
+    --------
+    >>> bad = {"order_shaft": "gen", "order_analysis_error": "mesh 'a': no order analysis on shaft 'gen': "
+    ...        "orders [0.5, 1, 1.5] do not all complete whole cycles within 2 revolutions"}
+    >>> unresolved_orders({"a": dict(bad, order_whole_shaft="c1"), "b": dict(bad, order_whole_shaft="c1"),
+    ...                    "c": {"order_amplitudes_N": {"24": 1.0}}})
+    "no order analysis on shaft 'gen' for 2 of 3 meshes (a, b): orders do not all complete whole cycles within 2 \
+revolutions; they are whole on shaft 'c1' (a, b): see --order-shaft"
+    """
+    failed = {name: m for name, m in meshes.items() if m.get("order_analysis_error")}
+    if not failed:
+        return None
+    shaft = next(iter(failed.values()))["order_shaft"]
+    # the reason without the mesh, the shaft and the orders, which differ from mesh to mesh
+    reasons = dict.fromkeys(re.sub(r"orders \[[^]]*\] ", "orders ", m["order_analysis_error"].split(": ", 2)[-1]
+                                   .split("; on shaft")[0]) for m in failed.values())
+    whole = {}
+    for name, m in failed.items():
+        if m.get("order_whole_shaft"):
+            whole.setdefault(m["order_whole_shaft"], []).append(name)
+    line = (f"no order analysis on shaft {shaft!r} for {len(failed)} of {len(meshes)} "
+            f"mesh{'es' * (len(meshes) != 1)} ({', '.join(failed)}): {'; '.join(reasons)}")
+    if whole:
+        line += "; they are whole on " + ", ".join(f"shaft {s!r} ({', '.join(names)})" for s, names in whole.items())
+        line += ": see --order-shaft"
+    return line
 
 
 @dataclass
@@ -188,18 +226,21 @@ class Result:
             try:
                 spectrum = self.order_amplitudes(self.contact_force[name], orders, shaft)
             except ValueError as err:
+                whole = self._whole_order_shaft(p)
                 out["order_analysis_error"] = (f"mesh {name!r}: no order analysis on shaft {shaft!r}: {err}"
-                                               + self._whole_order_hint(p))
+                                               + (f"; on shaft {whole!r} they are whole (--order-shaft {whole})"
+                                                  if whole else ""))
+                out["order_whole_shaft"] = whole
             else:
                 out["order_amplitudes_N"] = {f"{o:g}": float(a) for o, a in zip(spectrum.orders, spectrum.amplitude)}
         return out
 
-    def _whole_order_hint(self, p) -> str:
-        """Where a mesh's orders are whole numbers, as advice for an unresolved order analysis."""
+    def _whole_order_shaft(self, p) -> str | None:
+        """The first shaft on which a mesh's orders are whole numbers (advice for an unresolved
+        order analysis), or None."""
         plant = resolve(self.drivetrain)
         cycles = {s: p.cycles_per_revolution(plant.speed_ratios(s)) for s in plant.shafts if s != self.order_shaft()}
-        whole = [s for s, n in cycles.items() if abs(n - round(n)) < 1e-9 * max(1.0, n)]
-        return f"; on shaft {whole[0]!r} they are whole (--order-shaft {whole[0]})" if whole else ""
+        return next((s for s, n in cycles.items() if abs(n - round(n)) < 1e-9 * max(1.0, n)), None)
 
     def order_shaft(self) -> str:
         """Shaft whose revolutions count the orders: the one the run was asked for
