@@ -12,6 +12,7 @@ LAYERS = [
     ("pbmva_exudyn.drivetrain",),  # the layer's docstring
     ("pbmva_exudyn.drivetrain.description",),  # what the user describes
     ("pbmva_exudyn.drivetrain.plant",),  # resolved numbers, statics, linear modes
+    ("pbmva_exudyn.exudyn_items",),  # the plugin: items added to a user's exudyn system
     ("pbmva_exudyn.drivetrain.build", "pbmva_exudyn.drivetrain.files"),  # the exudyn system; model and result files
     ("pbmva_exudyn.drivetrain.results",),  # the result object, metrics, plots, topology
     ("pbmva_exudyn.drivetrain.solve",),  # scenarios, start state, window, step check

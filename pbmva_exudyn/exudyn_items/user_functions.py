@@ -17,9 +17,8 @@ from __future__ import annotations
 
 import math
 
-from ..description import components as c
-from ...gears.mesh_stiffness import Ops, symbolic_ops
-from ..plant.gear_pair import MeshParameters
+from ..gears.mesh_stiffness import Ops, symbolic_ops
+from ..drivetrain.plant.gear_pair import MeshParameters
 
 
 class Kit:
@@ -70,14 +69,43 @@ def mesh_force(kit, p: MeshParameters):
     return mesh_force
 
 
-def spring_torque(kit, spring: c.MagneticSpring):
-    """Coordinate spring user function; the connector applies minus its force to the shaft."""
+
+def spring_torque(kit, amplitude: float, pole_pairs: int, phase: float):
+    """Coordinate spring user function of ``A sin(n theta + phi)`` [Nm]; the connector applies minus its force
+    to the shaft."""
     def spring_torque(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-        return -spring.amplitude * kit.sin(spring.pole_pairs * displacement + spring.phase)
+        return -amplitude * kit.sin(pole_pairs * displacement + phase)
     return spring_torque
 
 
-def active_torque(kit, active: c.ActiveRippleCancellation):
+def pi_motor_torque(kit, kp: float, ki: float, times, speeds, preload: float = 0.0, angle0: float = 0.0):
+    """Coordinate spring user function of a PI speed controller (to ground, so its displacement is the angle).
+
+    ``T = T0 + K_i (angle0 + int w_ref dt - theta) + K_p (w_ref - w)`` with the piecewise-linear reference
+    ``speeds(times)``: the integral of the speed error is the reference angle less the shaft angle, so the
+    controller needs no state of its own. The connector applies minus its force.
+    """
+    def motor_torque(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
+        angle, speed = piecewise(kit, t, times, speeds, integral=True), piecewise(kit, t, times, speeds)
+        return -(preload + ki * (angle0 + angle - displacement) + kp * (speed - velocity))
+    return motor_torque
+
+
+def load_table(kit, times, torques):
+    """Load user function ``(mbs, t, load) -> -torque(t)`` of a piecewise-linear torque [Nm] that brakes the shaft."""
+    def load_torque(mbs, t, load_value):
+        return -piecewise(kit, t, times, torques)
+    return load_torque
+
+
+def source_angle(kit, times, speeds, angle0: float = 0.0):
+    """Offset user function of a coordinate constraint: the angle ``angle0 + int w(t) dt`` of a speed profile."""
+    def source_angle(mbs, t, itemNumber, lOffset):
+        return angle0 + piecewise(kit, t, times, speeds, integral=True)
+    return source_angle
+
+
+def active_torque(kit, active):
     """Coordinate spring user function of the drive's cancelling torque (angle and speed)."""
     def active_torque(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
         return -active.torque(displacement, velocity, kit.sin, kit.mesh_ops.clip01)

@@ -2,7 +2,8 @@
 
 One ``Node1D`` + ``ObjectRotationalMass1D`` per shaft. The nonlinear parts (gear mesh force,
 magnetic spring torques, speed profiles, load tables) are exudyn symbolic user functions:
-expression trees evaluated in C++, so no Python runs per time step. The same function
+expression trees evaluated in C++, so no Python runs per time step. Every item comes from the
+plugin :mod:`pbmva_exudyn.exudyn_items`, the same functions an exudyn user adds to their own system. The same function
 bodies run as plain Python user functions with ``formulation="python"`` (a cross-check),
 because they are written against a small operations kit (:class:`Kit`) that is either
 numpy or exudyn symbolic.
@@ -32,7 +33,11 @@ from ..description import components as c
 from ..plant.gear_pair import MeshParameters
 from ..plant.plant import resolve
 from ..plant.statics import InitialState
-from .user_functions import Kit, active_torque, mesh_force, piecewise, record_symbolic, spring_torque
+from ...exudyn_items import checks, drives
+from ...exudyn_items.magnetic_spring import add_magnetic_spring
+from ...exudyn_items.mesh import add_gear_mesh
+from ...exudyn_items.tmd import add_torsional_tmd
+from ...exudyn_items.user_functions import Kit, active_torque
 
 FORMULATIONS = ("symbolic", "python", "linear")
 METHODS = ("generalized_alpha", "explicit_midpoint", "rk4")
@@ -95,12 +100,12 @@ class BuiltSystem:
                        for p in self.plant.meshes]
         self.container = exudyn.SystemContainer()
         self.mbs = self.container.AddSystem()
-        self._keep = []
-        self._kit = Kit(formulation != "python")
+        self._symbolic = formulation != "python"
+        self._kit = Kit(self._symbolic)
         self._sensors = {}
         self._source_sensors = {}
         mbs = self.mbs
-        self.ground = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ei.NodePointGround()), coordinate=0))
+        self.ground = checks.ground_coordinate_marker(mbs)
         self.nodes, self.markers = {}, {}
         for shaft in drivetrain.shafts:
             self._add_rotor(shaft, self.plant.inertias[shaft], initial.angles[shaft], initial.speeds[shaft])
@@ -121,11 +126,7 @@ class BuiltSystem:
         return {}
 
     def _user_function(self, function, name, item_type, vector_size=None):
-        if self.formulation == "python":
-            return function
-        user_function, *keep = record_symbolic(self.mbs, function, name, item_type, vector_size)
-        self._keep.append((user_function, keep))
-        return user_function
+        return checks.user_function(self.mbs, function, name, item_type, self._symbolic, vector_size)
 
     def _add_rotor(self, name, inertia, angle, speed):
         """A coordinate with its sensors, and its inertia unless None (a coordinate of a larger element)."""
@@ -133,80 +134,47 @@ class BuiltSystem:
         node = mbs.AddNode(ei.Node1D(referenceCoordinates=[0.0], initialCoordinates=[angle], initialVelocities=[speed]))
         if inertia is not None:
             mbs.AddObject(ei.ObjectRotationalMass1D(nodeNumber=node, inertia=inertia))
-        self.nodes[name] = node
-        self.markers[name] = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=0))
+        self._register(name, node, mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=0)))
+
+    def _register(self, name, node, marker):
+        """A coordinate's node, marker and its angle and speed sensors under ``name``."""
+        ei, mbs = self.ei, self.mbs
+        self.nodes[name], self.markers[name] = node, marker
         output = self.exu.OutputVariableType
         self._sensors[name] = tuple(
             mbs.AddSensor(ei.SensorNode(nodeNumber=node, outputVariableType=kind, storeInternal=True))
             for kind in (output.Coordinates, output.Coordinates_t))
 
     def _add_mesh(self, p: MeshParameters):
-        ei = self.ei
-        # one item over the 2 or 3 coordinates of the mesh: its symbolic vectors stay within the 7
-        # components exudyn 1.13.6 records safely
-        nodes = [self.nodes[s] for s in p.shafts]
-        zeros = np.zeros((len(nodes), len(nodes)))
-        if self.formulation == "linear":
-            if p.backlash:
-                raise ValueError(f"mesh {p.name!r}: the linear formulation has no backlash")
-            v = np.array(p.levers)
-            self.mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=nodes, massMatrix=zeros,
-                                                    stiffnessMatrix=p.k_ave * np.outer(v, v),
-                                                    dampingMatrix=p.damping * np.outer(v, v)))
-            return
-        force = self._user_function(mesh_force(self._kit, p), "forceUserFunction", "ObjectGenericODE2", len(nodes))
-        self.mbs.AddObject(ei.ObjectGenericODE2(nodeNumbers=nodes, massMatrix=zeros, stiffnessMatrix=zeros,
-                                                forceUserFunction=force))
+        # one item over the 2 or 3 coordinates of the mesh (the plugin's mesh on 1-DOF spins)
+        if self.formulation == "linear" and p.backlash:
+            raise ValueError(f"mesh {p.name!r}: the linear formulation has no backlash")
+        add_gear_mesh(self.mbs, [self.nodes[s] for s in p.shafts], p, symbolic=self._symbolic,
+                      linear=self.formulation == "linear")
 
     def _add_ShaftSpring(self, s: c.ShaftSpring):
         self.mbs.AddObject(self.ei.CoordinateSpringDamper(
             markerNumbers=[self.markers[s.shaft_a], self.markers[s.shaft_b]], stiffness=s.stiffness, damping=s.damping))
 
     def _add_SpeedSource(self, s: c.SpeedSource):
-        kit, angle0 = self._kit, self.initial.angles[s.shaft]
-        times, speeds = s.profile.times, s.profile.speeds
-
-        def source_angle(mbs, t, itemNumber, lOffset):
-            return angle0 + piecewise(kit, t, times, speeds, integral=True)
-
-        offset = self._user_function(source_angle, "offsetUserFunction", "ObjectConnectorCoordinate")
-        constraint = self.mbs.AddObject(self.ei.CoordinateConstraint(
-            markerNumbers=[self.ground, self.markers[s.shaft]], offset=angle0, offsetUserFunction=offset))
-        self._source_sensors[s.name] = self.mbs.AddSensor(self.ei.SensorObject(
-            objectNumber=constraint, outputVariableType=self.exu.OutputVariableType.Force, storeInternal=True))
+        items = drives.add_speed_source(self.mbs, self.markers[s.shaft], s.profile.times, s.profile.speeds,
+                                        self.initial.angles[s.shaft], self._symbolic)
+        self._source_sensors[s.name] = items.sensor
 
     def _add_SpeedController(self, s: c.SpeedController):
         # a spring-damper to ground whose force is the PI law: no reference node, no constraint
-        kit, times, speeds = self._kit, s.profile.times, s.profile.speeds
-        gains = s.gains(self.plant.reflected_inertia(s.shaft))
-        preload, angle0 = self.initial.drive_torques.get(s.name, 0.0), self.initial.angles[s.shaft]
-        reference = (lambda t: piecewise(kit, t, times, speeds, integral=True),
-                     lambda t: piecewise(kit, t, times, speeds))
-
-        def motor_torque(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-            return -s.torque(t, displacement, velocity, gains, preload, angle0, reference)
-
-        torque = self._user_function(motor_torque, "springForceUserFunction", "ObjectConnectorCoordinateSpringDamper")
-        self.mbs.AddObject(self.ei.CoordinateSpringDamper(
-            markerNumbers=[self.ground, self.markers[s.shaft]], stiffness=0.0, damping=0.0,
-            springForceUserFunction=torque))
+        kp, ki = s.gains(self.plant.reflected_inertia(s.shaft))
+        drives.add_pi_speed_motor(self.mbs, self.markers[s.shaft], kp, ki, s.profile.times, s.profile.speeds,
+                                  self.initial.drive_torques.get(s.name, 0.0), self.initial.angles[s.shaft],
+                                  self._symbolic)
 
     def _add_LoadTorque(self, load: c.LoadTorque):
-        options = {"load": -load.torque}
-        if load.times:
-            kit, times, torques = self._kit, load.times, load.torques
-
-            def load_torque(mbs, t, load_value):
-                return -piecewise(kit, t, times, torques)
-            options["loadUserFunction"] = self._user_function(load_torque, "loadUserFunction", "LoadCoordinate")
-        self.mbs.AddLoad(self.ei.LoadCoordinate(markerNumber=self.markers[load.shaft], **options))
+        drives.add_load_torque(self.mbs, self.markers[load.shaft], load.torque, load.times, load.torques,
+                               self._symbolic)
 
     def _add_MagneticSpring(self, spring: c.MagneticSpring):
-        torque = self._user_function(spring_torque(self._kit, spring), "springForceUserFunction",
-                                     "ObjectConnectorCoordinateSpringDamper")
-        self.mbs.AddObject(self.ei.CoordinateSpringDamper(
-            markerNumbers=[self.ground, self.markers[spring.shaft]], stiffness=0.0, damping=0.0,
-            springForceUserFunction=torque))
+        add_magnetic_spring(self.mbs, self.markers[spring.shaft], spring.amplitude, spring.pole_pairs, spring.phase,
+                            symbolic=self._symbolic)
 
     def _add_ActiveRippleCancellation(self, active: c.ActiveRippleCancellation):
         torque = self._user_function(active_torque(self._kit, active), "springForceUserFunction",
@@ -216,10 +184,9 @@ class BuiltSystem:
             springForceUserFunction=torque))
 
     def _add_TunedMassDamper(self, tmd: c.TunedMassDamper):
-        self._add_rotor(tmd.name, tmd.inertia, self.initial.angles[tmd.shaft], self.initial.speeds[tmd.shaft])
-        self.mbs.AddObject(self.ei.CoordinateSpringDamper(
-            markerNumbers=[self.markers[tmd.shaft], self.markers[tmd.name]], stiffness=tmd.stiffness,
-            damping=tmd.damping))
+        items = add_torsional_tmd(self.mbs, self.markers[tmd.shaft], tmd.inertia, tmd.stiffness, tmd.damping,
+                                  self.initial.angles[tmd.shaft], self.initial.speeds[tmd.shaft])
+        self._register(tmd.name, items.node, items.marker)
 
     def solve(self, end_time: float, step: float, spectral_radius: float = 0.9, output_every: int = 1,
               method: str = "generalized_alpha", *, store_from: float = 0.0, newton_tolerance: float = 1e-4,
