@@ -8,10 +8,12 @@ Example
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import multiprocessing
 import multiprocessing.forkserver
 import multiprocessing.resource_tracker
+import os
 import signal
 import threading
 import time
@@ -47,12 +49,82 @@ def make_executor(workers):
         return workers, False
     if workers == 1:
         return None, False
+    check_main_guard(workers)
     # forkserver: the optimizer threads are already running when the pool starts its workers
     _start_forkserver()
     pool = ProcessPoolExecutor(int(workers), mp_context=multiprocessing.get_context("forkserver"),
                                initializer=signal.signal, initargs=(signal.SIGINT, signal.SIG_IGN))
     _POOLS.add(pool)
     return pool, True
+
+
+class MainGuardMissing(SystemExit):
+    """A process pool asked for from a script's top level outside ``if __name__ == "__main__":``.
+
+    A SystemExit, so that the script stops with the one line of the message and no traceback.
+    """
+
+
+def check_main_guard(workers):
+    """Raise :class:`MainGuardMissing` if a pool of ``workers`` processes cannot start from here.
+
+    The pool's workers start from multiprocessing's forkserver, and each first runs the main
+    script's top level again, as module ``__mp_main__``, to find what the tasks may name. A
+    script that starts the pool from its top level, not under ``if __name__ == "__main__":``,
+    would start another pool in every worker: multiprocessing refuses that in the worker, and
+    the parent sees its workers die (``BrokenProcessPool``) only after the script's work up to
+    the pool has run a second time in each of them. So the main thread's stack is read here,
+    in the parent, before anything starts: if it runs the top level of a main script that the
+    workers would run again (multiprocessing's own rule: a file run as a script or a module
+    run with ``-m`` other than a package's ``__main__``) at a line outside a main guard, the
+    run stops at once with one line naming the guard to add. A count of 1, an executor and
+    interactive sessions pass.
+
+    Example
+    -------
+    >>> check_main_guard(2)  # a doctest runs under no script's top level
+    """
+    if hasattr(workers, "submit") or workers == 1:
+        return
+    line = _unguarded_main_line()
+    if line is not None:
+        path, number = line
+        raise MainGuardMissing(
+            f"pbmva: workers={workers!r} starts worker processes, which run the top level of {path} again: put "
+            f'the script\'s code under if __name__ == "__main__": (line {number} is outside it), or pass workers=1')
+
+
+def _unguarded_main_line():
+    """``(path, line)`` of the main script's top level running in the main thread outside a main guard, or None."""
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    spec = getattr(getattr(main, "__spec__", None), "name", None)
+    # multiprocessing.spawn runs neither a package's __main__ again nor IPython's
+    if path is None or (spec or "").rpartition(".")[2] == "__main__" \
+            or os.path.splitext(os.path.basename(path))[0] == "ipython":
+        return None
+    frame = sys._current_frames().get(threading.main_thread().ident)
+    while frame is not None and not (frame.f_globals is vars(main) and frame.f_code.co_name == "<module>"):
+        frame = frame.f_back
+    if frame is None:
+        return None
+    try:
+        with open(frame.f_code.co_filename, encoding="utf-8") as f:
+            tree = ast.parse(f.read())
+    except (OSError, SyntaxError, ValueError):
+        return None
+    line = frame.f_lineno
+    guarded = any(node.body[0].lineno <= line <= node.body[-1].end_lineno for node in ast.walk(tree)
+                  if isinstance(node, ast.If) and _is_main_test(node.test))
+    return None if guarded else (frame.f_code.co_filename, line)
+
+
+def _is_main_test(test) -> bool:
+    """Whether an ``if`` test is ``__name__ == "__main__"`` (either way round)."""
+    if not (isinstance(test, ast.Compare) and len(test.ops) == 1 and isinstance(test.ops[0], ast.Eq)):
+        return False
+    sides = {ast.dump(test.left), ast.dump(test.comparators[0])}
+    return sides == {ast.dump(ast.Name("__name__", ast.Load())), ast.dump(ast.Constant("__main__"))}
 
 
 _POOLS = weakref.WeakSet()

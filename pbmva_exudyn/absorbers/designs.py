@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass
 
 from ..drivetrain.description import components as c
+from ..drivetrain.description.model import require_model
 from ..drivetrain.files import model_schema as ms
 from .magnets.geometry import MagnetGeometry, geometry_of
 from .magnets.magnetic_spring import DEFAULT_ASPECT_RATIO, MagneticSpringDesign
@@ -180,10 +181,15 @@ class TmdDesign:
                 "variant": self.variant}
 
 
-def _tmd_settings(model):
-    if model.tmd is None:
+def _tmd_settings(model, caller):
+    """The model's TMD settings; for a model without them the error says what to give."""
+    require_model(model, caller)
+    if model.tmd is None and model.path:
         raise ms.ModelFileError(model.path, "tmd", ms.MISSING, "missing table: a TMD needs the model file's [tmd] "
                                 "(target_order, and inertia_kg_m2 or mass_ratio)")
+    if model.tmd is None:
+        raise ValueError(f"{caller}() needs the model's TMD settings: pv.Model(..., tmd=pv.TmdSettings(shaft, "
+                         "target_order, inertia=J_TMD [kg m^2] or mass_ratio=mu [-]))")
     return model.tmd
 
 
@@ -196,8 +202,16 @@ def tmd_tuning(model, speed_rpm: float | None = None):
     Parameters
     ----------
     model : Model
+        A loaded model file, or a ``pv.Model(drivetrain=..., operating_point=..., tmd=pv.TmdSettings(...))``.
     speed_rpm : float, optional
         Drive shaft speed tuned for [rpm]; by default the operating point's.
+
+    Raises
+    ------
+    TypeError
+        For a ``model`` that is not a :class:`~pbmva_exudyn.drivetrain.description.model.Model`.
+    ValueError
+        For a model without TMD settings.
 
     Example
     -------
@@ -205,7 +219,7 @@ def tmd_tuning(model, speed_rpm: float | None = None):
     >>> round(tmd_tuning(load_model("models/wind_turbine.toml")).stiffness / 1e6, 3)
     4.632
     """
-    tmd = _tmd_settings(model)
+    tmd = _tmd_settings(model, "tmd_tuning")
     op = model.operating_point
     speed = op.speed_rpm if speed_rpm is None else float(speed_rpm)
     plant = model.drivetrain.replace(remove_types=(c.TunedMassDamper,))
@@ -219,8 +233,10 @@ def tmd_for_model(model, variant: str = DEN_HARTOG, speed_rpm: float | None = No
 
     Raises
     ------
+    TypeError
+        For a ``model`` that is not a :class:`~pbmva_exudyn.drivetrain.description.model.Model`.
     ValueError
-        For a model without ``[tmd]`` or an unknown variant.
+        For a model without TMD settings (a model file's ``[tmd]``) or an unknown variant.
 
     Example
     -------
@@ -228,12 +244,12 @@ def tmd_for_model(model, variant: str = DEN_HARTOG, speed_rpm: float | None = No
     >>> tmd_for_model(load_model("models/wind_turbine.toml"), "paper").damping
     254.22
     """
-    tmd = _tmd_settings(model)
+    tmd = _tmd_settings(model, "tmd_for_model")
     if variant == DEN_HARTOG:
         t = tmd_tuning(model, speed_rpm)
         return TmdDesign(tmd.shaft, t.inertia, t.stiffness, t.damping, DEN_HARTOG)
     if variant not in tmd.variants:
-        raise ValueError(f"TMD variant {variant!r} is not in {model.path} "
+        raise ValueError(f"TMD variant {variant!r} is not in {model.path or model.name} "
                          f"(known: {', '.join([DEN_HARTOG, *tmd.variants])})")
     inertia, stiffness, damping = tmd.variants[variant]
     return TmdDesign(tmd.shaft, inertia, stiffness, damping, variant)
@@ -261,7 +277,7 @@ def tmd_summary(model, speed_rpm: float | None = None) -> dict:
     >>> round(s["c_tmd_Nms_per_rad"]), round(s["variants"]["paper"]["c_tmd_Nms_per_rad"], 2)
     (992, 254.22)
     """
-    tmd = _tmd_settings(model)
+    tmd = _tmd_settings(model, "tmd_summary")
     tuning = tmd_tuning(model, speed_rpm)
     omega0 = 2.0 * math.pi * tuning.target_frequency
     variants = {}

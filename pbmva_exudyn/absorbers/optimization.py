@@ -13,8 +13,8 @@ run replays the logged path and simulates only new points.
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.files.model_file import load_model
->>> result = optimize(load_model("models/wind_turbine.toml"), combinations=[(25,)], budget=30,
+>>> import pbmva_exudyn as pv
+>>> result = optimize(pv.load_model("models/wind_turbine.toml"), combinations=[(25,)], budget=30,
 ...                   progress=False)  # doctest: +SKIP
 >>> result.configurations[0].reduction_percent  # doctest: +SKIP
 44.2
@@ -37,12 +37,13 @@ from tqdm import tqdm
 from . import backends
 from .designs import PbmvaDesign
 from ..drivetrain.build.builder import SolverError
+from ..drivetrain.description.model import require_model
 from .design_problem import DesignProblem, with_originals
 from .evaluation_log import EvaluationLog, Evaluator, design_key, record_key
 from ..drivetrain.solve.step_check import check_step
 from .design_options import OptionError, check_options, check_orders, configurations, model_orders, order_warnings
 from .hot_start import InfluenceMap, fourier_start, influence_map, probe_designs
-from ..parallel import completed, make_executor
+from ..parallel import check_main_guard, completed, make_executor
 from .starts import start_designs
 
 logger = logging.getLogger(__name__)
@@ -210,7 +211,8 @@ def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", 
     Parameters
     ----------
     model : Model
-        A loaded model file; its ``[absorber]`` gives shaft, orders, k_AR, amplitude bound
+        A loaded model file or a ``pv.Model(drivetrain=..., operating_point=...)``; its
+        ``absorber`` (a model file's ``[absorber]``) gives shaft, orders, k_AR, amplitude bound
         and the rotor-inertia switch.
     orders : sequence of int, optional
         Candidate orders [-] (default: the model's).
@@ -226,8 +228,9 @@ def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", 
         Convergence tolerance, scaled variables and relative cost [-].
     cost : {"contact_force_p2p", "transmitted_torque_p2p", "contact_force_rms"}
     workers : int or concurrent.futures.Executor
-        1: everything in this process; N > 1: a process pool of N; or any executor
-        (e.g. dask's ``client.get_executor()``).
+        1: everything in this process; N > 1: a process pool of N (from a script, call it under
+        ``if __name__ == "__main__":``, :func:`~pbmva_exudyn.parallel.check_main_guard`); or any
+        executor (e.g. dask's ``client.get_executor()``).
     log_path : str or Path, optional
         JSON-lines evaluation log.
     resume : bool
@@ -262,15 +265,23 @@ def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", 
 
     Raises
     ------
+    TypeError
+        For a ``model`` that is not a :class:`~pbmva_exudyn.drivetrain.description.model.Model`.
     OptionError
         (a ValueError) for a bad option, before anything is simulated.
+    MainGuardMissing
+        (a SystemExit) For worker processes asked for from a script's top level outside its main
+        guard, before anything is simulated.
     KeyboardInterrupt
         When interrupted; the log keeps every finished evaluation.
     """
     start_time = time.perf_counter()
+    model = require_model(model, "optimize")
     budget = DEFAULT_BUDGET if budget is None else budget
     max_amplitude = model.absorber.max_amplitude if max_amplitude is None else max_amplitude
     check_options(backend, budget, seed, cost, tolerance, workers, max_amplitude, hot_start, speed_rpm, torque_Nm)
+    # the pool starts after the step check and the original's runs: a script that cannot start it learns so now
+    check_main_guard(workers)
     if problem is None:
         orders = check_orders(model_orders(model, mesh) if orders is None else orders)
         problem = DesignProblem.from_model(model, orders, speed_rpm=speed_rpm, torque_Nm=torque_Nm,

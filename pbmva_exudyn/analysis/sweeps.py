@@ -27,6 +27,8 @@ import numpy as np
 
 from ..drivetrain.solve import scenarios
 from ..drivetrain.build.builder import SolverError
+from ..drivetrain.description.components import Drivetrain
+from ..drivetrain.description.model import require_model
 from ..parallel import map_tasks
 from ..drivetrain.description.settings import RPM, SolverSettings
 
@@ -241,9 +243,11 @@ def sweep_systems(model, systems: dict, speed_fractions=SWEEP_SPEED_FRACTIONS,
     Parameters
     ----------
     model : Model
-        Operating point and controller.
+        Operating point and controller: a loaded model file or a
+        ``pv.Model(drivetrain=..., operating_point=...)``.
     systems : dict
-        Name -> plant (Drivetrain without drives or loads).
+        Name -> plant (Drivetrain without drives or loads), e.g. ``{"original": model.drivetrain,
+        "pbmva": model.drivetrain.replace(add=design.elements())}``.
     speed_fractions, torque_fractions : sequence of float
         Of the operating point's speed and load torque [-].
     workers : int or concurrent.futures.Executor, optional
@@ -256,7 +260,19 @@ def sweep_systems(model, systems: dict, speed_fractions=SWEEP_SPEED_FRACTIONS,
     Returns
     -------
     Sweep
+
+    Raises
+    ------
+    TypeError
+        For a ``model`` that is not a :class:`~pbmva_exudyn.drivetrain.description.model.Model`, or
+        ``systems`` that is not a dict of Drivetrains.
+    ValueError
+        For empty or non-positive fractions, or bad ``workers``.
     """
+    require_model(model, "sweep_systems")
+    if not isinstance(systems, dict) or not all(isinstance(s, Drivetrain) for s in systems.values()):
+        raise TypeError('sweep_systems() needs systems as a dict of name -> pv.Drivetrain, e.g. '
+                        f'{{"original": model.drivetrain}}, got {_described(systems)}')
     speed_fractions = check_fractions("speed fractions", speed_fractions)
     torque_fractions = check_fractions("torque fractions", torque_fractions, allow_zero=True)
     workers = check_workers(workers, len(systems) * len(speed_fractions) * len(torque_fractions))
@@ -271,6 +287,12 @@ def sweep_systems(model, systems: dict, speed_fractions=SWEEP_SPEED_FRACTIONS,
         points[name][i][j] = point
     return Sweep(speed_fractions, torque_fractions, op.speed, op.load_torque, points,
                  time.perf_counter() - started, workers if isinstance(workers, int) else type(workers).__name__)
+
+
+def _described(systems) -> str:
+    if isinstance(systems, dict):
+        return "{" + ", ".join(f"{name!r}: {type(s).__name__}" for name, s in systems.items()) + "}"
+    return f"a {type(systems).__name__}"
 
 
 def reduction_percent(value, reference) -> np.ndarray:

@@ -17,8 +17,8 @@ folder is refused (:func:`~pbmva_exudyn.files.folder_lock`).
 
 Example
 -------
->>> from pbmva_exudyn.drivetrain.files.model_file import load_model
->>> rows = run_design_study(load_model("models/wind_turbine.toml"), combinations="25",
+>>> import pbmva_exudyn as pv
+>>> rows = run_design_study(pv.load_model("models/wind_turbine.toml"), combinations="25",
 ...                         budget=20, out_dir="out", progress=False)  # doctest: +SKIP
 >>> rows[0]["reduction_percent"]  # doctest: +SKIP
 41.9
@@ -37,6 +37,7 @@ from ..absorbers.design_problem import COSTS, simulate
 from ..drivetrain.plant.plant import resolve
 from ..drivetrain.plant.mode_table import mode_table
 from ..absorbers.optimization import DEFAULT_BUDGET, optimize, reduction
+from ..drivetrain.description.model import require_model
 from ..drivetrain.results.plots import plot_comparison
 from ..files import earlier_output, folder_lock, write_atomic, write_json
 from ..drivetrain.solve.scenarios import nominal
@@ -192,8 +193,9 @@ def run_design_study(model, orders=None, combinations="all", backend: str = "sci
     Parameters
     ----------
     model : Model
+        A loaded model file or a ``pv.Model(drivetrain=..., operating_point=...)``.
     orders : sequence of int, optional
-        Candidate orders (default: the model's ``[absorber].orders``).
+        Candidate orders (default: the model's ``absorber.orders``).
     combinations : str or sequence
         ``"all"``, ``"singles"``, ``"25;25+50"`` or a list of order tuples.
     backend : {"scipy", "scipy-de", "nomad"}
@@ -236,6 +238,8 @@ def run_design_study(model, orders=None, combinations="all", backend: str = "sci
 
     Raises
     ------
+    TypeError
+        For a ``model`` that is not a :class:`~pbmva_exudyn.drivetrain.description.model.Model`.
     ValueError
         For a bad option (named in the message), before anything is simulated.
     FolderInUse
@@ -243,6 +247,7 @@ def run_design_study(model, orders=None, combinations="all", backend: str = "sci
     FileExistsError
         For a non-empty ``out_dir`` without ``resume`` or ``overwrite``.
     """
+    model = require_model(model, "run_design_study")
     out = Path(out_dir)
     workers = (os.cpu_count() or 1) if workers is None else workers
     with folder_lock(out):

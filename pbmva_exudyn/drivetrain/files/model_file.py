@@ -22,7 +22,6 @@ from __future__ import annotations
 import importlib.resources
 import math
 import tomllib
-from dataclasses import dataclass
 from pathlib import Path
 
 from ..description import components as c
@@ -33,32 +32,18 @@ from ...gears.mesh_stiffness import CONTACT_RATIO_RANGE
 from ..plant.lateral_model import check_sixdof
 from .model_schema import (ARRAYS, MAX_FILE_BYTES, MISSING, SCHEMA, TABLES, InputFileError, ModelFileError, Range,
                            check_table, key_label, read_text_file)
+from ..description.model import Model
 from ..description.planetary import MEMBERS
 from ..description.settings import (RPM, AbsorberSettings, ControllerSettings, OperatingPoint, RunupSettings,
                        TmdSettings)
 
-# the schema's names are re-exported: model_file is where users and the absorber files look for them
+# the schema's names are re-exported: model_file is where users and the absorber files look for them (and
+# Model, which the reader makes)
 __all__ = ["MAX_FILE_BYTES", "MISSING", "SCHEMA", "InputFileError", "Model", "ModelFileError", "Range",
            "check_table", "load_model", "parse_model", "read_text_file", "shipped_models"]
 
 # the defaults of the gear keys that meshing gears must share (and GearGeometry's)
 _GEAR_DEFAULTS = {"pressure_angle_deg": 20.0, "helix_angle_deg": 0.0}
-
-
-@dataclass(frozen=True)
-class Model:
-    """A loaded model file: the drivetrain plant and the settings of its studies."""
-
-    path: str
-    name: str
-    description: str
-    drivetrain: c.Drivetrain
-    operating_point: OperatingPoint
-    controller: ControllerSettings
-    runup: RunupSettings
-    absorber: AbsorberSettings
-    tmd: TmdSettings | None
-    dofs: int = 1
 
 
 class _Reader:
@@ -368,8 +353,8 @@ def parse_model(text: str, path: str = "<string>") -> Model:
                           t.get("mass_ratio"),
                           {n: (v["inertia_kg_m2"], v["stiffness_Nm_per_rad"], v["damping_Nms_per_rad"])
                            for n, v in variants.items()})
-    return Model(str(path), drivetrain.name, drivetrain.description, drivetrain, operating_point, controller,
-                 runup, absorber, tmd, tables["model"].get("dofs", 1))
+    return Model(drivetrain, operating_point, controller, absorber, runup, tmd, tables["model"].get("dofs", 1),
+                 path=str(path))
 
 
 def load_model(path) -> Model:
