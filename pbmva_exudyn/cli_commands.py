@@ -331,6 +331,34 @@ def cmd_modes(args):
     return 0
 
 
+def cmd_campbell(args):
+    """The modes of a model at 6 DOF over the speeds of its drive shaft: natural frequencies with the
+    gyroscopic moments of the spinning gear bodies, each named forward, backward or no whirl, with the
+    mesh-order lines and where they cross the modes (undamped; at 0 rpm the modes of `pbmva modes --dofs 6`)."""
+    from .drivetrain.plant.campbell import campbell, plot_campbell
+    from .files import write_json
+
+    model = _load(args)
+    try:
+        speeds = [float(s) for s in args.speeds.split(",")]
+    except ValueError:
+        raise InputError(f"--speeds {args.speeds!r}: must be numbers [rpm] separated by commas") from None
+    if any(not (math.isfinite(s) and 0 <= s <= 1e5) for s in speeds) or speeds != sorted(set(speeds)):
+        raise InputError(f"--speeds {args.speeds!r}: must be rising speeds in [0, 1e5] rpm")
+    args.dofs = 6
+    _dofs(args, model, model.drivetrain, time_domain=False)
+    diagram = campbell(model.drivetrain, model.operating_point.drive_shaft, speeds)
+    print(f"{model.name}: Campbell diagram (6 DOF), {len(diagram.points[0].modes)} modes")
+    print(diagram.format())
+    if args.plot:
+        plot_campbell(diagram, args.plot)
+        _wrote(args.plot)
+    if args.json:
+        write_json(args.json, {"model": model.name, **diagram.to_json()})
+        _wrote(args.json)
+    return 0
+
+
 def cmd_models(args):
     """List the model files shipped with the package."""
     from .drivetrain.files.model_file import shipped_models
@@ -384,7 +412,7 @@ def _int_list(text, option):
 
 COMMANDS = {"stiffness": cmd_stiffness, "simulate": cmd_simulate, "draw": cmd_draw, "tmd": cmd_tmd,
             "optimize": cmd_optimize, "runup": cmd_runup, "sweep": cmd_sweep, "reproduce": cmd_reproduce,
-            "models": cmd_models, "check": cmd_check, "modes": cmd_modes}
+            "models": cmd_models, "check": cmd_check, "modes": cmd_modes, "campbell": cmd_campbell}
 """Command name -> its function."""
 def _failed(message, status):
     """Log the one-line ``message`` of a failure (with its traceback at DEBUG) and return the exit ``status``."""

@@ -275,5 +275,13 @@ def build_parser(commands: dict) -> Parser:
                    "brake); may be given more than once")
     q.add_argument("--json", metavar="FILE", help="the modes with their energy shares as JSON")
 
+    q = command("campbell", "Campbell diagram at 6 DOF: the modes over speed with their whirl, the mesh-order "
+                "lines and their crossings")
+    model_arg(q)
+    q.add_argument("--speeds", required=True, metavar="RPM,...", help="speeds of the model's drive shaft [rpm], "
+                   "rising, each >= 0, e.g. 0,250,500,750,1000")
+    q.add_argument("--plot", metavar="FILE", help="the diagram (PNG or SVG)")
+    q.add_argument("--json", metavar="FILE", help="the modes at each speed, the order lines and crossings as JSON")
+
     command("models", "list the shipped model files")
     return p

@@ -469,6 +469,35 @@ def sixdof_linear_model(drivetrain: c.Drivetrain, grounded=(), include_absorbers
     return LinearModel(names, *matrices)
 
 
+def polar_inertia(drivetrain: c.Drivetrain, shaft: str) -> float:
+    """Polar inertia of a shaft body's gear blanks, solid discs ``m r^2 / 2`` of the pitch radius [kg m^2] (the
+    discs of its lateral mass, :func:`~pbmva_exudyn.drivetrain.description.bearings.disc_mass`)."""
+    return sum(m * r**2 / 2 for m, r, _, _ in _blanks(drivetrain, shaft))
+
+
+def gyroscopic_matrix(drivetrain: c.Drivetrain, reference: str) -> np.ndarray:
+    """``G`` per unit speed of ``reference`` [kg m^2]: ``M q'' + (D + w G) q' + K q = f`` over the coordinates of
+    :func:`sixdof_linear_model` with ``reference`` turning at ``w`` [rad/s].
+
+    A shaft body spinning at ``W`` about the housing's z axis (its speed from the ratios times its
+    sense, :func:`spin_signs`) with polar inertia ``J_p`` (:func:`polar_inertia`) has the angular
+    momentum ``J_p W (tilt_y, -tilt_x, 1)`` plus its tilting rates' ``J_d (tilt_x', tilt_y', 0)``, so
+    its tilting equations gain ``J_p W tilt_y'`` and ``-J_p W tilt_x'``: ``G = J_p W [[0, 1], [-1, 0]]``
+    on ``(tilt_x, tilt_y)``, skew, no work done. Planetary stages' planar coordinates have no tilts and
+    no speed terms (the carrier frame's Coriolis and centripetal terms are left out).
+    """
+    names = sixdof_linear_model(drivetrain).names
+    lateral = lateral_model(drivetrain, time_domain=False)
+    ratios = resolve(drivetrain).speed_ratios(reference)
+    g = np.zeros((len(names), len(names)))
+    start = len(names) - len(lateral.physical)
+    for shaft in lateral.shafts:
+        spin = lateral.spin_signs[shaft] * ratios[shaft] * polar_inertia(drivetrain, shaft)
+        tilt_x = start + lateral.shaft_slice(shaft).start + LATERAL.index("tilt_x")
+        g[tilt_x, tilt_x + 1], g[tilt_x + 1, tilt_x] = spin, -spin
+    return g
+
+
 def static_support_forces(drivetrain: c.Drivetrain, held: str, torques: dict) -> dict:
     """What each planetary stage's bearing and support takes at 6 DOF in static equilibrium under ``torques``
     (shaft -> torque on it [Nm]) with the shaft ``held`` at angle 0 (meshes at K_ave).
