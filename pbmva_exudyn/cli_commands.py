@@ -223,6 +223,8 @@ def cmd_optimize(args):
 
     model = _load(args)
     orders = _int_list(args.orders, "--orders") if args.orders else None
+    if args.damping_scales is not None:
+        return _optimize_robust(args, model, orders)
     if args.objective != "point" or args.schedule or args.never_worse or args.weights:
         from .study.map_command import run_map_design
 
@@ -242,6 +244,26 @@ def cmd_optimize(args):
                      budget=args.budget, workers=args.workers, out_dir=args.out, resume=args.resume,
                      seed=args.seed, progress=_progress(args), cost=args.cost, speed_rpm=args.speed,
                      torque_Nm=args.torque, overwrite=args.force, mesh=args.mesh)
+    print((Path(args.out) / "table.md").read_text(), end="")
+    return 0
+
+
+def _optimize_robust(args, model, orders):
+    """``optimize --damping-scales``: one configuration over damping scales (and the map with --objective)."""
+    from .absorbers.damping.robust import run_robust_design
+
+    given = [option for option, value in (("--schedule", args.schedule), ("--mesh", args.mesh), ("--speed", args.speed),
+                                          ("--torque", args.torque)) if value] + (
+        ["--combinations"] if args.combinations != "all" else [])
+    if given:
+        raise InputError(f"{given[0]}: a design over --damping-scales designs one configuration (--orders) at the "
+                         "operating point or over --speeds x --torques; leave it out")
+    on_map = args.objective != "point"
+    run_robust_design(model, args.out, args.damping_scales, objective="minimax" if args.objective in ("point", "minimax")
+                      else "weighted", speeds=args.speeds if on_map else (1.0,),
+                      torques=args.torques if on_map else (1.0,), weights=args.weights, orders=orders,
+                      never_worse=args.never_worse, budget=args.budget, workers=args.workers, resume=args.resume,
+                      overwrite=args.force, progress=_progress(args), seed=args.seed, backend=args.backend)
     print((Path(args.out) / "table.md").read_text(), end="")
     return 0
 

@@ -213,6 +213,9 @@ def build_parser(commands: dict) -> Parser:
     q.add_argument("--never-worse", action="store_true", help="map design: no point above the original")
     q.add_argument("--schedule", action="store_true", help="a load-scheduled PBMVA: one design per --torques "
                    "level at nominal speed, interpolated in between")
+    q.add_argument("--damping-scales", metavar="SCALES", help="a design robust to the mesh damping: over these "
+                   "factors on every mesh's damping ratio, e.g. 0.5,1,2 (--objective point or minimax: the worst "
+                   "scale at the operating point or over the map; weighted: their mean over the map)")
     workers_arg(q, "parallel worker processes (default: CPU count)")
     q.add_argument("--out", default="optimize-out", metavar="DIR", help="output folder (default optimize-out); "
                    "a study in progress holds it, a second one on it is refused")

@@ -18,6 +18,7 @@ LAYERS = [
     ("pbmva_exudyn.drivetrain.solve",),  # scenarios, start state, window, step check
     ("pbmva_exudyn.absorbers",),  # PBMVA and TMD design, the named systems
     ("pbmva_exudyn.analysis",),  # sweeps, run-ups, comparisons and their figures
+    ("pbmva_exudyn.absorbers.damping",),  # damping sensitivity, robust design, identification from run-ups
     ("pbmva_exudyn.study", "pbmva_exudyn.testing"),  # design and map studies, the commands' studies, checks
     ("pbmva_exudyn.study.reproduce",),  # the paper study's sections and its report
     ("pbmva_exudyn.cli", "pbmva_exudyn.cli_commands", "pbmva_exudyn.cli_parser",

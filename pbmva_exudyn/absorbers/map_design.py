@@ -44,6 +44,7 @@ from .design_options import model_orders
 from .load_spectrum import LoadSpectrum, check_grid, check_objective, check_weights
 from .optimization import optimize
 from .scheduled import ScheduledPbmva
+from ..drivetrain.plant.damping_models import scale_mesh_damping
 from ..drivetrain.solve.step_check import check_step
 from ..parallel import make_executor, map_tasks
 
@@ -69,12 +70,13 @@ class MapProblem:
     Parameters
     ----------
     points : tuple of DesignProblem
-        One per grid point, torque-major: point ``i * len(speeds) + j`` is torque ``i``,
-        speed ``j``; each with its checked step.
+        One per grid point, damping-scale-major, then torque-major: point
+        ``(k * len(torques) + i) * len(speeds) + j`` is damping scale ``k``, torque ``i``, speed ``j``;
+        each with its checked step.
     speed_fractions, torque_fractions : tuple of float
         Of the model's operating point [-].
     weights : tuple of float
-        Shares of the points, summing to 1 [-].
+        Shares of the points, summing to 1 [-] (the damping scales share each point's equally).
     original : tuple of dict
         Per point, the original system's metrics of :data:`~pbmva_exudyn.absorbers.design_problem.COSTS`.
     objective : {"weighted", "minimax"}
@@ -82,6 +84,9 @@ class MapProblem:
         The constraint that no point is above its original.
     step_check : dict
         The step check of every point (not part of the fingerprint: the steps are in the points).
+    damping_scales : tuple of float
+        Factors on every mesh's damping ratio [-] (:func:`~pbmva_exudyn.drivetrain.plant.damping_models.scale_mesh_damping`):
+        a design robust to an uncertain damping, with the objective over them as over the map.
     """
 
     points: tuple
@@ -92,6 +97,7 @@ class MapProblem:
     objective: str = "weighted"
     never_worse: bool = False
     step_check: dict = field(default_factory=dict, compare=False, repr=False)
+    damping_scales: tuple = (1.0,)
 
     @property
     def orders(self) -> tuple:
@@ -112,16 +118,17 @@ class MapProblem:
 
     @property
     def nominal_index(self) -> int:
-        """The point nearest the nominal speed and torque."""
+        """The point nearest the nominal speed, torque and damping."""
         j = int(np.argmin(np.abs(np.asarray(self.speed_fractions) - 1.0)))
         i = int(np.argmin(np.abs(np.asarray(self.torque_fractions) - 1.0)))
-        return i * len(self.speed_fractions) + j
+        k = int(np.argmin(np.abs(np.asarray(self.damping_scales) - 1.0)))
+        return (k * len(self.torque_fractions) + i) * len(self.speed_fractions) + j
 
     @property
     def fingerprint(self) -> str:
         """Hash of the points' fingerprints, the weights, originals and objective."""
         text = repr((self.speed_fractions, self.torque_fractions, self.weights, self.original, self.objective,
-                     self.never_worse)) + "".join(p.fingerprint for p in self.points)
+                     self.never_worse, self.damping_scales)) + "".join(p.fingerprint for p in self.points)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def design(self, orders, amplitudes, phases):
@@ -197,7 +204,8 @@ def _point_setup(point: DesignProblem):
 
 
 def map_problem(model, speed_fractions, torque_fractions, weights=None, *, objective: str = "weighted",
-                never_worse: bool = False, orders=None, include_rotor_inertia=None, workers=1) -> MapProblem:
+                never_worse: bool = False, orders=None, include_rotor_inertia=None, workers=1,
+                damping_scales=(1.0,)) -> MapProblem:
     """The map problem of a model: check every point's step and simulate its original, in parallel.
 
     Parameters
@@ -214,6 +222,8 @@ def map_problem(model, speed_fractions, torque_fractions, weights=None, *, objec
         Candidate orders (default: the model's).
     include_rotor_inertia : bool, optional
     workers : int or concurrent.futures.Executor
+    damping_scales : sequence of float or str
+        Factors on every mesh's damping ratio [-], e.g. ``"0.5,1,2"``: the grid repeats at each.
 
     Raises
     ------
@@ -222,16 +232,19 @@ def map_problem(model, speed_fractions, torque_fractions, weights=None, *, objec
     """
     speeds, torques = check_grid("speeds", speed_fractions), check_grid("torques", torque_fractions)
     check_objective(objective)
+    scales = check_grid("damping_scales", damping_scales)
     shares = (weights.weights_for(speeds, torques) if isinstance(weights, LoadSpectrum)
               else check_weights(weights, speeds, torques))
+    shares = tuple(w / len(scales) for _ in scales for w in shares)
     base = DesignProblem.from_model(model, model_orders(model) if orders is None else orders,
                                     include_rotor_inertia=include_rotor_inertia)
-    grid = [dataclasses.replace(base, operating_point=base.operating_point.scaled(s, t))
-            for t in torques for s in speeds]
+    grid = [dataclasses.replace(base, plant=scale_mesh_damping(base.plant, d),
+                                operating_point=base.operating_point.scaled(s, t))
+            for d in scales for t in torques for s in speeds]
     setups = map_tasks(_point_setup, [(p,) for p in grid], workers, False, "map points")
     points, steps, original = zip(*setups)
     return MapProblem(tuple(points), speeds, torques, shares, tuple(original), objective, bool(never_worse),
-                      {"points": list(steps)})
+                      {"points": list(steps)}, scales)
 
 
 def point_tasks(problem: MapProblem, design=None) -> list:

@@ -29,6 +29,7 @@ from ...gears import internal
 from ...gears.geometry import GearGeometry, contact_ratio, working_pressure_angle
 from ...gears.iso6336 import PROFILE_SHIFT_SUM_RANGE, theoretical_single_stiffness
 from ...gears.mesh_stiffness import CONTACT_RATIO_RANGE
+from ..plant.damping_models import apply_damping_model
 from ..plant.lateral_model import check_sixdof
 from .model_schema import (ARRAYS, MAX_FILE_BYTES, MISSING, SCHEMA, TABLES, InputFileError, ModelFileError, Range,
                            check_table, key_label, read_text_file)
@@ -280,6 +281,18 @@ def _check_stages(reader, tables, drivetrain):
                             f"outside [{low}, {high}) where the Cai-Hayashi model holds; change the gears")
 
 
+def _damping(reader, table, drivetrain):
+    """The drivetrain with the damping model of ``[damping]`` (every mesh's and shaft spring's damping)."""
+    model = table.get("model", "mesh")
+    needs = {"rayleigh": "beta_s", "modal": "modal_damping_ratio"}
+    for name, key in needs.items():
+        if key in table and model != name:
+            reader.fail(f"damping.{key}", table[key], f"belongs to model = '{name}', not {model!r}")
+    if model in needs and needs[model] not in table:
+        reader.fail(f"damping.{needs[model]}", MISSING, f"model = '{model}' needs it")
+    return apply_damping_model(drivetrain, model, table.get("beta_s"), table.get("modal_damping_ratio"))
+
+
 def _check_connected(reader, drivetrain, drive_shaft):
     """Every shaft turns with the drive shaft: a loose one has no speed and no static state."""
     try:
@@ -328,6 +341,7 @@ def parse_model(text: str, path: str = "<string>") -> Model:
     _check_stages(reader, tables, drivetrain)
     op = tables["operating_point"]
     _check_connected(reader, drivetrain, op["drive_shaft"])
+    drivetrain = _damping(reader, tables.get("damping", {}), drivetrain)
     operating_point = OperatingPoint(op["drive_shaft"], op["speed_rpm"] * RPM, op["load_shaft"], op["load_torque_Nm"])
     ctrl = tables.get("controller", {})
     controller = ControllerSettings(ctrl.get("bandwidth_Hz", 2.0), ctrl.get("damping_ratio", 1.0),

@@ -172,6 +172,7 @@ CONTROLLER_DAMPING = Range(0.0, 10.0, open_low=True)  # [-]: as DAMPING_RATIO, a
 ASPECT_RATIO = Range(0.01, 100.0)  # k_AR of eq. 11 [-]: a thin disc to a long cylinder
 THICKNESS_RATIO = Range(0.01, 0.45)  # t_m / r [-]: a thin shell to 0.45, where the rotor iron clears the axis
 BACK_IRON_RATIO = Range(0.0, 1.0)  # back iron over magnet thickness [-]: none (Halbach) to as thick as the magnet
+RAYLEIGH_BETA = Range(0.0, 1.0)  # beta of C = beta K [s]: 1 s damps a 1 Hz mode 3 times critically
 ENVELOPE = Range(0.0, 10.0, open_low=True)  # [m]: an absorber's outer radius or axial length, at most a nacelle
 TARGET_ORDER = Range(0.01, 1000.0)  # [-]: as ORDER, fractional orders allowed
 MASS_RATIO = Range(1e-4, 1.0)  # mu [-]: Den Hartog absorbers have 0.01-0.25; none outweighs its plant
@@ -213,6 +214,10 @@ def _planet_angles(v):
 
 def _dofs(v):
     return None if v in (1, 6) else "must be 1 (torsional) or 6 (shafts as rigid bodies on bearings)"
+
+
+def _damping_model(v):
+    return None if v in ("mesh", "rayleigh", "modal") else "must be 'mesh', 'rayleigh' or 'modal'"
 
 
 def _inertia_model(v):
@@ -298,13 +303,15 @@ SCHEMA = {
                  "include_rotor_inertia": (bool, False, None), "inertia_model": (str, False, _inertia_model),
                  "thickness_ratio": (float, False, THICKNESS_RATIO), "back_iron_ratio": (float, False, BACK_IRON_RATIO),
                  "envelope_radius_m": (float, False, ENVELOPE), "envelope_length_m": (float, False, ENVELOPE)},
+    "damping": {"model": (str, False, _damping_model), "beta_s": (float, False, RAYLEIGH_BETA),
+                "modal_damping_ratio": (float, False, DAMPING_RATIO)},
     "tmd": {"shaft": (str, False, None), "target_order": (float, True, TARGET_ORDER),
             "inertia_kg_m2": (float, False, INERTIA), "mass_ratio": (float, False, MASS_RATIO),
             "variants": (dict, False, None)},
     "tmd_variant": {"inertia_kg_m2": (float, True, INERTIA), "stiffness_Nm_per_rad": (float, True, STIFFNESS),
                     "damping_Nms_per_rad": (float, True, DAMPING)},
 }
-TABLES = {"model", "operating_point", "controller", "runup", "absorber", "tmd"}
+TABLES = {"model", "operating_point", "controller", "runup", "absorber", "tmd", "damping"}
 """The tables of a model file that appear once."""
 ARRAYS = {"gear", "inertia", "mesh", "planetary", "shaft_spring", "magnetic_spring", "bearing"}
 """The arrays of tables of a model file: its elements."""

@@ -96,6 +96,34 @@ TABLE_HEADER = ["orders", "A [Nm]", "paper A [Nm] (row-wise)", "phi [rad]", "hot
                 "paper [%]", "difference [points]", "without rotor J [%]", "evaluations", "wall time [s]"]
 
 
+def ring_table(ctx, model, rows, budget):
+    """Table 3 again with the rotor inertia of the stated ring geometry instead of eq. 11 as printed."""
+    import dataclasses
+
+    from ..design_study import run_design_study
+
+    ring = dataclasses.replace(model, absorber=dataclasses.replace(model.absorber, inertia_model="ring"))
+    ring_rows = {tuple(r["orders"]): r for r in run_design_study(
+        ring, combinations="all", budget=budget, workers=ctx.workers, out_dir=ctx.path("table3_ring_inertia"),
+        progress=ctx.progress)}
+    ctx.report.paragraph(
+        "Table 3 under both rotor inertias: eq. 11 as printed (variant 'paper', kg m: a solid cylinder's inertia one "
+        "radius short, docs/industrial.md) and the stated ring geometry (variant 'ring', k_AR = 1, magnet a tenth "
+        "of the air-gap radius thick, back iron as thick): the same energy swing, an inertia 5 to 20 times smaller.")
+    ctx.report.table(
+        ["orders", "paper [%]", "eq. 11 as printed: reduction [%]", "J [kg m^2]", "ring: reduction [%]",
+         "J [kg m^2]", "magnets [kg]", "r air gap [mm]"],
+        [["+".join(map(str, r["orders"])), "-" if PAPER_TABLE3.get(tuple(r["orders"])) is None
+          else f"{PAPER_TABLE3[tuple(r['orders'])]:.2f}", f"{r['reduction_percent']:.2f}",
+          ", ".join(f"{j:.4f}" for j in r["rotor_inertias_kg_m2"]),
+          f"{ring_rows[tuple(r['orders'])]['reduction_percent']:.2f}",
+          ", ".join(f"{j:.4f}" for j in ring_rows[tuple(r["orders"])]["rotor_inertias_kg_m2"]),
+          f"{ring_rows[tuple(r['orders'])]['magnet_mass_kg']:.2f}",
+          ", ".join(f"{1e3 * s['air_gap_radius_m']:.0f}" for s in ring_rows[tuple(r["orders"])]["springs"])]
+         for r in rows])
+    ctx.results["table3_ring"] = list(ring_rows.values())
+
+
 def section_table3(ctx):
     """Table 3: PBMVA designs over the seven order combinations at the nominal point."""
     from ...absorbers.designs import load_absorber
@@ -149,6 +177,7 @@ def section_table3(ctx):
         f"{shift['max_residual_rad']:.2f} rad at worst (best residual per way of writing the torque: "
         + ", ".join(f"{k} {v:.2f} rad" for k, v in shift["per_convention"].items())
         + "). So the phases agree up to where the angle is counted from, to about the spread of the optimum.")
+    ring_table(ctx, model, rows, budget)
     shaft_rows = {tuple(r["orders"]): r for r in shafts}
     ctx.report.paragraph(
         "The other reading (damping_basis = \"shafts\", model wind_turbine_shaft_damping: zeta 0.707 on the whole "
