@@ -319,9 +319,11 @@ def add_rigid_body_gear_mesh(mbs, driver_marker, driven_marker, mesh: MeshParame
                                                 stiffnessMatrix=zeros))
     markers = [mbs.AddMarker(ei.MarkerObjectODE2Coordinates(objectNumber=bodies)),
                mbs.AddMarker(ei.MarkerNodeCoordinates(nodeNumber=coordinates))]
+    # measured in exudyn 1.13.6: the constraint holds q_1 = scalingMarker0 q_0 + offset for scalingMarker1 = I,
+    # the markers giving the nodes' reference plus displacement coordinates
+    reference = np.concatenate([mbs.GetNode(n)["referenceCoordinates"] for n in (node_a, node_b)])
     constraint = mbs.AddObject(ei.ObjectConnectorCoordinateVector(
-        markerNumbers=markers, scalingMarker0=rows, scalingMarker1=-np.eye(3), offset=[0.0] * 3,
-        visualization=ei.VObjectConnectorCoordinateVector(show=False)))
+        markerNumbers=markers, scalingMarker0=rows, scalingMarker1=np.eye(3), offset=list(-rows @ reference)))
     spanning = lateral_mesh(mesh)
     return GearMeshItems(_mesh_object(mbs, [coordinates], spanning, symbolic, linear), (int(coordinates),), spanning,
                          int(coordinates), int(constraint), int(bodies), rows)

@@ -293,8 +293,10 @@ class BuiltSystem:
         k = slice(1 if skip_first else 0, None)
         data = {name: tuple(self.mbs.GetSensorStoredData(s)[k] for s in pair) for name, pair in self._sensors.items()}
         t = next(iter(data.values()))[0][:, 0]
-        angles = {name: pos[:, 1] for name, (pos, _) in data.items()}
-        speeds = {name: vel[:, 1] for name, (_, vel) in data.items()}
+        # a coordinate's column; a rigid body's sensors keep all its coordinates
+        columns = getattr(self, "_columns", {})
+        angles = {name: pos[:, columns.get(name, 1)] for name, (pos, _) in data.items()}
+        speeds = {name: vel[:, columns.get(name, 1)] for name, (_, vel) in data.items()}
         sources = {name: -self.mbs.GetSensorStoredData(s)[k, 1] for name, s in self._source_sensors.items()}
         return t, angles, speeds, sources
 
