@@ -103,6 +103,32 @@ def test_speed_torque_map_shares_one_symmetric_scale_and_prints_no_minus_zero(sw
     assert len({round(ax.get_position().x0, 2) for ax in fig.axes if ax.get_title()}) == 2
 
 
+def test_one_far_out_cell_does_not_set_the_map_colour_scale(sweep, drawn, tmp_path):
+    """A design 391 % worse in one cell (as single_point at 3.75 kNm, 500 rpm): the scale comes from
+    the other cells, that cell is outlined and the colour bar says so."""
+    import copy
+
+    far = copy.deepcopy(sweep)
+    cell = far.points["tmd"][0][0]
+    base = sweep.map("original", "contact_force_p2p_N")
+    cell["contact_force_p2p_N"] = 4.91 * base[0, 0]
+    cplots.plot_speed_torque_map(far, tmp_path / "map.png", shaft="fast")
+    (fig,) = drawn
+    changes = {ax.get_title().split(":")[0]: ax for ax in fig.axes if "change" in ax.get_title()}
+    norm = next(c for c in changes["tmd"].collections if isinstance(c, QuadMesh)).norm
+    rest = [100 * (far.map(n, "contact_force_p2p_N") / base - 1) for n in SYSTEMS[1:]]
+    bulk = max(np.abs(np.where(np.isclose(r, 391.0), 0.0, r)).max() for r in rest)
+    assert (norm.vmin, norm.vmax) == pytest.approx((-bulk, bulk)) and bulk < 100
+    outlined = [t for ax in fig.axes for t in ax.texts if t.get_gid() == "outlier"]
+    assert [t.get_text() for t in outlined] == ["391"] and outlined[0].get_bbox_patch() is not None
+    bar = next(ax for ax in fig.axes if "p2p change" in ax.get_ylabel())
+    assert f"outlined: beyond ±{bulk:.0f} %" in bar.get_ylabel()
+    # a cell of -40 % is clearly blue, not washed out to near white as on a scale of +-391 %
+    red, green, blue, _ = changes["tmd"].collections[0].cmap(norm(-40.0))
+    assert blue > 0.7 and red < 0.6
+    assert cplots.bulk_limit([[-20.0, -45.0, -70.0, -30.0, -60.0, -25.0, 391.0, -50.0]]) == 70.0
+
+
 def test_p2p_figure_tells_coinciding_systems_apart(sweep, drawn, tmp_path):
     cplots.plot_p2p(sweep, tmp_path / "p2p.png", shaft="fast")
     (fig,) = drawn
@@ -192,3 +218,76 @@ def test_report_has_contents_linking_every_heading_and_no_column_of_zeros():
     page = report.html()
     for _, slug in links:
         assert f'<a href="#{slug}">' in page and f'<h2 id="{slug}">' in page
+
+
+def _sixdof_data(low_speed_peak=1.0):
+    """Numbers of the shape of ``sixdof.json``: three systems on four bearings, a run-up of four bins
+    whose first bin ``pbmva_6dof`` multiplies by ``low_speed_peak``, a transfer-path sweep from 0."""
+    bearings = ("HS-A", "HS-B", "IMS-A", "IMS-B")
+    nominal = {s: {"bearings": {b: {"radial_p2p_N": v * (1 + i)} for i, b in enumerate(bearings)}}
+               for s, v in (("original", 8e3), ("pbmva_1dof", 4e3), ("pbmva_6dof", 3e3))}
+    runup = {s: {"speed_rpm": [250.0, 500.0, 750.0, 1000.0], **{b: [v] * 4 for b in bearings}}
+             for s, v in (("original", 18e3), ("pbmva_1dof", 9e3), ("pbmva_6dof", 8e3))}
+    runup["pbmva_6dof"]["IMS-A"] = [8e3 * low_speed_peak, 8e3, 8e3, 8e3]
+    transfer = [{"factor": f, "path_share": 0.003 * f} for f in (0.0, 0.25, 0.5, 1.0, 2.0, 5.0, 20.0)]
+    return {"nominal": nominal, "runup": runup, "transfer_path": transfer}
+
+
+def _figure_of(monkeypatch, module, plot, *args):
+    figures = []
+    monkeypatch.setattr(plots, "save_figure", lambda fig, path, formats=(".png",): figures.append(fig) or [path])
+    plot(*args)
+    return figures[0]
+
+
+def test_sixdof_figure_legend_clear_of_the_bars_every_factor_ticked_and_the_peak_named(monkeypatch, tmp_path):
+    from pbmva_exudyn.study.reproduce import sixdof_study
+
+    fig = _figure_of(monkeypatch, sixdof_study, sixdof_study.plot_sixdof, _sixdof_data(), tmp_path / "a.png")
+    bars, runup, path = fig.axes
+    assert bars.get_legend() is None and runup.get_legend() is None and len(fig.legends) == 1
+    assert [t.get_text() for t in path.get_xticklabels()] == ["0", "0.25", "0.5", "1", "2", "5", "20"]
+    assert len(runup.texts) == 0  # no PBMVA above the original: nothing to say
+    fig = _figure_of(monkeypatch, sixdof_study, sixdof_study.plot_sixdof, _sixdof_data(9.4), tmp_path / "b.png")
+    (note,) = fig.axes[1].texts
+    assert note.get_text().startswith("pbmva_6dof peak 75 kN at 250 rpm,\n4.2x the original there")
+
+
+def test_helical_figure_titles_every_panel_and_names_both_units(monkeypatch, tmp_path):
+    from pbmva_exudyn.study.reproduce import helical_study
+
+    rows = [{"helix_angle_deg": a, "orders": orders, "original_p2p_N": 36e3 - 400 * a, "reduction_percent": r,
+             "reduction_N": r * (360 - 4 * a)} for a in (0.0, 10.0) for orders, r in (([25], 60.0), ([25, 50], 65.0))]
+    fig = _figure_of(monkeypatch, helical_study, helical_study.plot_helical, rows, tmp_path / "h.png")
+    assert all(ax.get_title() for ax in fig.axes)
+    assert fig.axes[1].get_ylabel() == "reduction [% of the original p2p]"
+    assert fig.axes[2].get_ylabel() == "original minus PBMVA p2p [kN]"
+    (legend,) = fig.legends
+    assert [t.get_text() for t in legend.get_texts()] == ["original (no absorber)", "PBMVA orders 25",
+                                                         "PBMVA orders 25+50"]
+
+
+def test_stiffness_figure_starts_and_ends_clear_of_a_jump(model):
+    fig = plots.plot_mesh_stiffness(model.drivetrain)
+    ax = fig.axes[0]
+    k_m = ax.get_lines()[0].get_ydata()
+    # both ends lie on the flat single-contact stiffness, not half-way up a jump
+    single = np.min(k_m)
+    assert k_m[0] == pytest.approx(k_m[-1], rel=1e-6) and k_m[0] < single * 1.02
+    legend = ax.get_legend()
+    assert legend.get_bbox_to_anchor().y0 < ax.get_window_extent().y0
+
+
+def test_nrel_figure_has_every_mesh_and_marks_the_resolved_orders(monkeypatch, tmp_path):
+    from pbmva_exudyn.study.reproduce import nrel_study
+
+    names = ["stage3", *(f"stage{s}.{m}-planet{n}" for s in (1, 2) for n in (1, 2, 3) for m in ("sun", "ring"))]
+    meshes = {n: {"contact_force_mean_N": 3e5, "contact_force_p2p_N": 2e5,
+                  "order_amplitudes_N": {"24": 9.3e4} if n == "stage3" else None} for n in names}
+    data = {"nominal": {"meshes": meshes, "order_shaft": "generator", "revolutions": 2},
+            "first_orders": {n: 24.0 if n == "stage3" else 0.58 if "stage1" in n else 3.81 for n in names}}
+    fig = _figure_of(monkeypatch, nrel_study, nrel_study.plot_nrel, data, tmp_path / "n.png")
+    forces, orders = fig.axes
+    assert len(forces.patches) == 2 * 13 and [t.get_text() for t in forces.get_xticklabels()] == names
+    assert [t.get_text() for t in orders.texts] == ["93.0 kN"]
+    assert "not resolved in 2 revolutions" in [t.get_text() for t in orders.get_legend().get_texts()]

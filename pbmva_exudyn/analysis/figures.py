@@ -202,7 +202,8 @@ def plot_slices(analyses: dict, path, orders=None) -> list:
     fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=len(maps), fontsize="small")
     # the order resolution of a map is one over its block length in revolutions
     revolutions = round(1.0 / float(np.diff(next(iter(maps.values())).orders[:2])[0]))
-    axes[0].set_title(f"Contact-force order amplitudes over the run-up (blocks of {revolutions} revolutions)")
+    axes[0].set_title(f"Contact-force order amplitudes over the run-up (blocks of {revolutions} "
+                      f"revolution{'s' * (revolutions != 1)})")
     return save_figure(fig, path, _FORMATS)
 
 
@@ -254,6 +255,30 @@ def symmetric_limit(values) -> float:
     return float(finite.max()) if finite.size and finite.max() > 0 else 1.0
 
 
+FAR_OUT = 3.0
+"""Tukey's "far out": a map cell more than this many interquartile ranges outside the quartiles
+of all the changes is an outlier, left out of the colour scale and outlined [-]."""
+
+
+def bulk_limit(values) -> float:
+    """Half range of a colour scale centred on 0 that the bulk of ``values`` sets: the largest
+    magnitude among the values within :data:`FAR_OUT` interquartile ranges of the quartiles (NaN
+    ignored), so that one far-out cell does not wash every other cell out to white; 1 if there is none.
+
+    Example
+    -------
+    >>> bulk_limit([[-20.0, -45.0, -70.0, -30.0], [-60.0, -25.0, 391.0, -50.0]])
+    70.0
+    """
+    finite = np.concatenate([np.ravel(v) for v in values])
+    finite = finite[np.isfinite(finite)]
+    if not finite.size:
+        return 1.0
+    q1, q3 = np.percentile(finite, [25, 75])
+    reach = FAR_OUT * (q3 - q1)
+    return symmetric_limit([finite[(finite >= q1 - reach) & (finite <= q3 + reach)]])
+
+
 def cell_text(value: float) -> str:
     """A map cell's number rounded to a whole unit; no "-0" for small negative values, "" for NaN.
 
@@ -271,7 +296,9 @@ def plot_speed_torque_map(sweep: Sweep, path, reference: str = "original", shaft
     """Speed-torque maps: p2p of ``reference`` [kN], and of each other system its p2p change
     against ``reference`` [%] (negative: lower ripple), numbers in the cells.
 
-    The changes of all systems share one colour scale, symmetric about 0 (:func:`symmetric_limit`).
+    The changes of all systems share one colour scale, symmetric about 0, whose limits the bulk of
+    the cells sets (:func:`bulk_limit`); a far-out cell takes the end colour, its number is outlined
+    and the colour bar's end is an arrow.
 
     Parameters
     ----------
@@ -296,7 +323,9 @@ def plot_speed_torque_map(sweep: Sweep, path, reference: str = "original", shaft
     base = sweep.map(reference, "contact_force_p2p_N")
     shown = {name: sweep.map(name, "contact_force_p2p_N") * 1e-3 if name == reference
              else 100.0 * (sweep.map(name, "contact_force_p2p_N") / base - 1.0) for name in names}
-    limit = symmetric_limit([v for name, v in shown.items() if name != reference])
+    changed = [v for name, v in shown.items() if name != reference]
+    limit = bulk_limit(changed)
+    outliers = symmetric_limit(changed) > limit
     change_norm = Normalize(-limit, limit)
     rows = -(-len(names) // columns)
     # a panel's height grows with the torques, so that its cells stay about square
@@ -315,11 +344,16 @@ def plot_speed_torque_map(sweep: Sweep, path, reference: str = "original", shaft
         for (i, j), v in np.ndenumerate(shown[name]):
             # light numbers on dark cells, dark ones on light cells
             r, g, b, _ = mesh.cmap(mesh.norm(v))
+            colour = "white" if 0.299 * r + 0.587 * g + 0.114 * b < 0.5 else "black"
+            far = name != reference and abs(v) > limit
             ax.text(sweep.speed_rpm[j], sweep.torque_Nm[i] * 1e-3, cell_text(v), ha="center", va="center",
-                    fontsize="large", color="white" if 0.299 * r + 0.587 * g + 0.114 * b < 0.5 else "black")
+                    fontsize="large", color=colour, gid="outlier" if far else None,
+                    bbox={"boxstyle": "round", "fc": "none", "ec": colour, "lw": 1.5} if far else None)
         ax.set_title(name if name == reference else f"{name}: change against {reference}")
     if changes:
-        fig.colorbar(changes[0], ax=[mesh.axes for mesh in changes], label=f"p2p change against {reference} [%]")
+        fig.colorbar(changes[0], ax=[mesh.axes for mesh in changes], extend="both" if outliers else "neither",
+                     label=f"p2p change against {reference} [%]"
+                     + (f"; outlined: beyond ±{limit:.0f} %, outside the scale" if outliers else ""))
     for ax in axes[:len(names)]:
         # ticks at the grid's speeds (at most about six) and torques, labelled on every panel
         ax.set_xticks(sweep.speed_rpm[::max(1, sweep.speed_rpm.size // 6)])

@@ -321,7 +321,8 @@ def _report(ctx, cmp, summaries, rates, wall, plan, source):
                      [[str(r["workers"]), f"{r['evaluations_per_s']:.2f}", f"{r['simulations_per_s']:.1f}",
                        f"{r['load_average']:.1f}"] for r in rates])
     setup.figure(ctx, "fig_map_designs.png", "Contact-force p2p of the original [kN] and each design's change "
-                 "against it [%] over speed and torque, all changes on one colour scale")
+                 "against it [%] over speed and torque, all changes on one colour scale that the bulk of the cells "
+                 "sets (far-out cells outlined, at the scale's end colour)")
 
 
 SECTIONS = [section_map_design]

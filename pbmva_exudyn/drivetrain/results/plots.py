@@ -52,23 +52,27 @@ def save_figure(fig, path, formats=(".png",)):
 
 
 def plot_mesh_stiffness(drivetrain, mesh=None, cycles: float = 3.0, path=None, ax=None):
-    """K_m and K_ave over mesh cycles of the driver (paper Fig. 3)."""
+    """K_m and K_ave over mesh cycles of the driver (paper Fig. 3), from the middle of a single-contact
+    zone, so that the plot neither starts nor ends on a stiffness jump (half a jump would stand there
+    as a stray vertical stub); the legend stands below the axes, clear of the curve."""
     from ..plant.mesh_resolution import resolve_mesh
     from ..description.components import GearMesh
 
     mesh = mesh or drivetrain.of_type(GearMesh)[0]
     p = resolve_mesh(drivetrain, mesh)
-    theta = np.linspace(0.0, cycles * 2 * math.pi / p.driver_teeth, 2000)
-    position = p.driver_teeth * theta / (2 * math.pi)
+    # the single-contact zone runs from eps - 1 to 1 mesh cycles
+    start = 0.5 * p.contact_ratio if p.contact_ratio < 2.0 else 0.0
+    position = np.linspace(start, start + cycles, 2000)
+    theta = 2 * math.pi * position / p.driver_teeth
     k_m = p.stiffness_at(position) if not p.constant_stiffness else np.full_like(theta, p.k_ave)
     fig, ax = _figure(ax)
     ax.plot(np.degrees(theta), k_m / 1e6, label="$K_m$ (Cai-Hayashi)")
     ax.axhline(p.k_ave / 1e6, color="k", ls="--", label=f"$K_{{ave}}$ = {p.k_ave / 1e6:.2f} N/µm")
-    ax.set_xlabel(f"Rotation of {mesh.driver} [deg]")
+    ax.set_xlabel(f"Rotation of {mesh.driver} [deg] (mesh cycle 0 at a pair's first contact)")
     ax.set_ylabel("Mesh stiffness [N/µm]")
     ax.set_title(f"{drivetrain.name}: mesh stiffness, contact ratio {p.contact_ratio:.4f}")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncols=2, frameon=False)
     if path:
         save_figure(fig, path)
     return fig
@@ -192,7 +196,8 @@ def plot_comparison(results: dict, path=None, window_only=True, title=""):
     axes[0, 0].set_title("Whole evaluation window (grey: zoom)")
     axes[0, 1].set_title(f"Zoom: first {ZOOM_MESH_PERIODS} mesh periods")
     revolutions = first.settings.get("revolutions")
-    turns = f", {revolutions} revolutions of the {first.drive_shaft} shaft" if revolutions else ""
+    turns = (f", {revolutions} revolution{'s' * (revolutions != 1)} of the {first.order_shaft()} shaft"
+             if revolutions else "")
     fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncol=len(results),
                title=f"evaluation window {t0:.3f}-{t1:.3f} s{turns}")
     if title:

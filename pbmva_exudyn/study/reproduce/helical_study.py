@@ -111,27 +111,30 @@ def helical_study(out, helix_angles=HELIX_ANGLES_DEG, budget: int | None = None,
 
 
 def plot_helical(rows, path):
-    """Original p2p and PBMVA reduction (relative, absolute) against the helix angle."""
+    """Original p2p, and the PBMVA's p2p reduction as a share of the original [%] and as the force it
+    takes off [kN], against the helix angle; one legend for the designs, below the panels."""
     from matplotlib.figure import Figure
 
     from ...drivetrain.results.plots import save_figure
 
-    fig = Figure(figsize=(12, 3.6), layout="constrained")
+    fig = Figure(figsize=(12, 4.0), layout="constrained")
     axes = fig.subplots(1, 3)
     originals = {r["helix_angle_deg"]: r["original_p2p_N"] for r in rows}
-    axes[0].plot(list(originals), [v / 1e3 for v in originals.values()], "ko-")
-    axes[0].set(xlabel="helix angle [deg]", ylabel="original contact-force p2p [kN]")
+    axes[0].plot(list(originals), [v / 1e3 for v in originals.values()], "ko-", label="original (no absorber)")
     for orders in sorted({tuple(r["orders"]) for r in rows}):
         mine = [r for r in rows if tuple(r["orders"]) == orders]
-        label = "PBMVA " + "+".join(map(str, orders))
+        label = "PBMVA orders " + "+".join(map(str, orders))
         angles = [r["helix_angle_deg"] for r in mine]
         axes[1].plot(angles, [r["reduction_percent"] for r in mine], "o-", label=label)
         axes[2].plot(angles, [r["reduction_N"] / 1e3 for r in mine], "o-", label=label)
-    axes[1].set(xlabel="helix angle [deg]", ylabel="p2p reduction [%]")
-    axes[2].set(xlabel="helix angle [deg]", ylabel="p2p reduction [kN]")
-    axes[1].legend()
+    axes[0].set(ylabel="contact-force p2p [kN]", title="Original contact-force p2p")
+    axes[1].set(ylabel="reduction [% of the original p2p]", title="Relative reduction")
+    axes[2].set(ylabel="original minus PBMVA p2p [kN]", title="Absolute reduction")
     for ax in axes:
+        ax.set_xlabel("helix angle [deg]")
         ax.grid(True, alpha=0.3)
+    handles = [h for ax in (axes[0], axes[1]) for h in ax.get_legend_handles_labels()[0]]
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), frameon=False)
     return save_figure(fig, path)
 
 

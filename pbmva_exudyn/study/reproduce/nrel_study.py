@@ -60,8 +60,11 @@ def section_nrel(ctx):
     free, held = mode_table(dt), mode_table(dt, grounded=(model.operating_point.drive_shaft,))
     result = nominal(dt, model.operating_point, model.controller)
     meshes = result.mesh_metrics()
-    write_json(ctx.path("nrel_5mw.json"), {"stiffness": stiffness, "modes": free.to_json(),
-                                           "modes_generator_held": held.to_json(), "nominal": result.summary()})
+    data = {"stiffness": stiffness, "modes": free.to_json(), "modes_generator_held": held.to_json(),
+            "nominal": result.summary(), "first_orders": {name: result.default_orders(name)[0] for name in meshes}}
+    write_json(ctx.path("nrel_5mw.json"), data)
+    figure = ctx.path("fig_nrel_5mw.png")
+    plot_nrel(data, figure)
     report = ctx.report
     report.heading("A three-stage wind-turbine gearbox: the NREL 5 MW reference gearbox")
     report.paragraph(
@@ -100,6 +103,8 @@ def section_nrel(ctx):
                    f"{meshes[name]['contact_force_p2p_N'] / 1e3:.1f}",
                    f"{100 * meshes[name]['contact_force_p2p_N'] / meshes[name]['contact_force_mean_N']:.1f}",
                    f"{meshes[name]['axial_force_mean_N'] / 1e3:.1f}", _first_order(meshes[name])] for name in shown])
+    report.figure(figure, "The NREL 5 MW gearbox at its nominal point: contact-force mean and p2p of every mesh, "
+                  "and each mesh's first order on the order shaft, filled where the window resolves its amplitude")
     unresolved = s.get("unresolved_orders", {})
     if unresolved:
         longest = max(unresolved, key=unresolved.get)
@@ -109,6 +114,48 @@ def section_nrel(ctx):
             f"need {unresolved[longest]:g} revolutions, {seconds:.0f} s): their "
             "amplitudes are left out with a message naming a shaft on which they are whole, and `pbmva simulate "
             "--order-shaft` counts them there.")
+
+
+def plot_nrel(data, path):
+    """Every mesh's contact-force mean and p2p, and its first mesh order on the order shaft with the
+    amplitude where the window resolves it (``data`` as ``nrel_5mw.json`` holds it)."""
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from ...drivetrain.results.plots import save_figure
+
+    nominal_ = data["nominal"]
+    meshes, orders = nominal_["meshes"], data["first_orders"]
+    names = list(meshes)
+    x = np.arange(len(names))
+    fig = Figure(figsize=(12, 4.6), layout="constrained")
+    axes = fig.subplots(1, 2)
+    mean = [meshes[n]["contact_force_mean_N"] / 1e3 for n in names]
+    p2p = [meshes[n]["contact_force_p2p_N"] / 1e3 for n in names]
+    axes[0].bar(x - 0.2, mean, 0.4, label="mean", color="0.7")
+    axes[0].bar(x + 0.2, p2p, 0.4, label="peak-to-peak", color="tab:blue")
+    axes[0].set(ylabel="contact force [kN]", title="Contact force of every mesh over the window")
+    axes[0].set_ylim(0, 1.25 * max(mean + p2p))
+    axes[0].legend(loc="upper right", fontsize="small", ncols=2)
+    shaft, revolutions = nominal_["order_shaft"], nominal_["revolutions"]
+    resolved = [n for n in names if meshes[n].get("order_amplitudes_N")]
+    for group, marker, fill in ((resolved, "o", "tab:blue"), ([n for n in names if n not in resolved], "o", "none")):
+        axes[1].semilogy([names.index(n) for n in group], [orders[n] for n in group], marker, ls="none", ms=8,
+                         mfc=fill, mec="tab:blue",
+                         label="amplitude resolved" if group is resolved else
+                         f"not resolved in {revolutions} revolution{'s' * (revolutions != 1)}")
+    for n in resolved:
+        order, amplitude = next(iter(meshes[n]["order_amplitudes_N"].items()))
+        axes[1].annotate(f"{amplitude / 1e3:.1f} kN", (names.index(n), orders[n]), xytext=(0, 8),
+                         textcoords="offset points", ha="center", fontsize="small")
+    axes[1].axhline(1.0 / revolutions, color="0.5", ls=":", label="one cycle per window")
+    axes[1].set_ylim(0.5 / revolutions, 8 * max(orders.values()))
+    axes[1].set(ylabel=f"cycles per {shaft} revolution", title=f"First mesh order on the {shaft} shaft")
+    axes[1].legend(loc="upper right", fontsize="small")
+    for ax in axes:
+        ax.set_xticks(x, names, rotation=60, ha="right", fontsize="small")
+        ax.grid(True, alpha=0.3)
+    return save_figure(fig, path)
 
 
 def _first_order(metrics) -> str:

@@ -238,32 +238,51 @@ def lowering_speed(speeds, ripple, original):
 
 
 def plot_sixdof(data, path):
-    """Bearing ripple original vs PBMVA, the run-up's bearing ripple, and the transfer path's share."""
+    """Bearing ripple original vs PBMVA, the run-up's bearing ripple (a PBMVA's peak above the original's
+    marked with its speed and ratio), and the transfer path's share; one legend below the panels."""
     from matplotlib.figure import Figure
+    from matplotlib.ticker import NullLocator
 
     from ...drivetrain.results.plots import save_figure
 
-    fig = Figure(figsize=(13, 3.8), layout="constrained")
+    fig = Figure(figsize=(13, 4.4), layout="constrained")
     axes = fig.subplots(1, 3)
     names = list(data["nominal"]["original"]["bearings"])
     x = np.arange(len(names))
     systems = list(data["nominal"])
+    colours = {system: f"C{k}" for k, system in enumerate(systems)}
     for k, system in enumerate(systems):
         values = [data["nominal"][system]["bearings"][n]["radial_p2p_N"] / 1e3 for n in names]
-        axes[0].bar(x + 0.8 * (k / len(systems) - 0.5), values, 0.8 / len(systems), label=system, align="edge")
+        axes[0].bar(x + 0.8 * (k / len(systems) - 0.5), values, 0.8 / len(systems), label=system, align="edge",
+                    color=colours[system])
     axes[0].set(xticks=x, xticklabels=names, ylabel="radial bearing force p2p [kN]", title="nominal point, 6 DOF")
-    axes[0].legend()
+    original = worst_ripple(data["runup"]["original"])
     for system, rows in data["runup"].items():
-        axes[1].plot(rows["speed_rpm"], worst_ripple(rows) / 1e3, label=system)
+        ripple = worst_ripple(rows)
+        axes[1].plot(rows["speed_rpm"], ripple / 1e3, label=system, color=colours.get(system))
+        peak = int(np.argmax(ripple))
+        if system != "original" and ripple[peak] > np.max(original):
+            # the springs' torque is sized for the nominal point: far below it, it drives the ripple
+            axes[1].annotate(f"{system} peak {ripple[peak] / 1e3:.0f} kN at {rows['speed_rpm'][peak]:.0f} rpm,\n"
+                             f"{ripple[peak] / original[peak]:.1f}x the original there: springs sized for "
+                             "the nominal point (see the text)",
+                             (rows["speed_rpm"][peak], ripple[peak] / 1e3), xytext=(0.35, 0.92),
+                             textcoords="axes fraction", va="top", fontsize="small",
+                             arrowprops={"arrowstyle": "->", "color": colours.get(system)})
     axes[1].set(xlabel="drive speed [rpm]", ylabel="largest radial bearing-force p2p per bin [kN]",
                 title="run-up, 6 DOF")
-    axes[1].legend()
     sweep = data["transfer_path"]
-    axes[2].plot([r["factor"] for r in sweep], [100 * r["path_share"] for r in sweep], "ko-")
-    axes[2].set(xscale="symlog", xlabel="coupling stiffness / default [-]", ylabel="share through the absorber [%]",
+    factors = [r["factor"] for r in sweep]
+    axes[2].plot(factors, [100 * r["path_share"] for r in sweep], "ko-")
+    # linear up to the smallest non-zero factor, so that 0 and every factor of the sweep has its tick
+    axes[2].set_xscale("symlog", linthresh=min((f for f in factors if f > 0), default=1.0))
+    axes[2].set_xticks(factors, [f"{f:g}" for f in factors])
+    axes[2].xaxis.set_minor_locator(NullLocator())
+    axes[2].set(xlabel="coupling stiffness / default [-]", ylabel="share through the absorber [%]",
                 title="absorber transfer path")
     for ax in axes:
         ax.grid(True, alpha=0.3)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncols=len(systems), frameon=False)
     return save_figure(fig, path)
 
 
