@@ -1,4 +1,5 @@
-"""Planetary stages at 6 DOF: Lin and Parker's planar model against their published example.
+"""Planetary stages at 6 DOF: Lin and Parker's planar model against their published example, and the NREL
+5 MW gearbox at 6 DOF on its bearings.
 
 Lin and Parker, "Analytical characterization of the unique properties of planetary gear free
 vibration", J. Vib. Acoust. 121 (1999) 316-321: the natural frequencies of their example system
@@ -19,7 +20,7 @@ from pbmva_exudyn.drivetrain.files.model_file import load_model, parse_model
 from pbmva_exudyn.drivetrain.files.model_schema import ModelFileError
 from pbmva_exudyn.drivetrain.plant.lateral_model import (check_sixdof, sixdof_linear_model, sixdof_mode_table,
                                                          static_support_forces)
-from pbmva_exudyn.drivetrain.plant.modal import linear_modes
+from pbmva_exudyn.drivetrain.plant.modal import linear_model, linear_modes
 from pbmva_exudyn.drivetrain.plant.plant import resolve
 
 MODEL = "models/lin_parker_1999.toml"
@@ -169,3 +170,43 @@ def test_a_negative_bearing_stiffness_is_named_at_its_key():
     with pytest.raises(ModelFileError) as err:
         parse_model(text, "lp.toml")
     assert "planetary[0].planet_bearing_stiffness_N_per_m" in str(err.value)
+
+
+def nrel():
+    return load_model("models/nrel_5mw_gearbox.toml").drivetrain
+
+
+def test_nrel_gearbox_on_stiff_bearings_gives_its_torsional_modes():
+    # every bearing of the 6-DOF data (planar stages and stage 3) made rigid: the 14 torsional modes
+    # are the 6-DOF model's lowest, the lateral ones far above
+    def rigid(e):
+        if isinstance(e, c.Bearing):
+            return dataclasses.replace(e, radial_stiffness=1e14 + 1e5 * e.radial_stiffness, axial_stiffness=1e14,
+                                       tilting_stiffness=1e13)
+        if isinstance(e, c.PlanetaryStage):
+            return dataclasses.replace(e, **{f"{b}_bearing_stiffness": 1e15 for b in ("sun", "carrier", "planet")})
+        return e
+
+    dt = nrel()
+    stiff = dataclasses.replace(dt, elements=tuple(rigid(e) for e in dt.elements))
+    torsional = linear_model(stiff)
+    expected = np.sqrt(np.clip(scipy.linalg.eigh(torsional.stiffness, torsional.mass, eigvals_only=True), 0, None))
+    _, frequencies, _ = undamped_modes(stiff)
+    n = len(torsional.names)
+    assert frequencies[1:n] == pytest.approx(expected[1:] / (2 * math.pi), rel=2e-5)
+    assert frequencies[n] > 20 * frequencies[n - 1]
+
+
+def test_nrel_planet_bearings_carry_the_carrier_torque():
+    # rated torque through the gearbox with the rotor held: the planet pins of each stage carry the
+    # carrier's torque, a sum_n t_n . F_n = T_c, equally shared; the carriers' own bearings nothing
+    dt = nrel()
+    rated = 3945990.3
+    forces = static_support_forces(dt, "rotor", {"generator": rated / (4625 / 48)})
+    for name, carrier_torque in (("stage1", rated), ("stage2", rated / (1 + 56 / 19))):
+        stage = dt[name]
+        tangential = [forces[f"{name}.planet{n + 1}_bearing"] @ np.array([-math.sin(psi), math.cos(psi)])
+                      for n, psi in enumerate(stage.angles)]
+        assert stage.centre_distance * sum(tangential) == pytest.approx(carrier_torque, rel=1e-6)
+        assert tangential == pytest.approx([carrier_torque / (3 * stage.centre_distance)] * 3, rel=1e-6)
+        assert np.linalg.norm(forces[f"{name}.carrier_bearing"]) < 1e-6 * carrier_torque

@@ -88,8 +88,8 @@ class CampbellPoint:
 
 @dataclass(frozen=True)
 class OrderLine:
-    """A mesh-order line: ``harmonic`` times the mesh frequency of ``mesh``, ``cycles_per_revolution`` of the
-    reference shaft per harmonic 1 [-]."""
+    """A mesh-order line: ``harmonic`` times the mesh frequency of ``mesh`` (a mesh, or a planetary stage's
+    meshes), ``cycles_per_revolution`` of the reference shaft per harmonic 1 [-]."""
 
     mesh: str
     harmonic: int
@@ -189,10 +189,12 @@ def campbell_modes(drivetrain: c.Drivetrain, reference: str, speed_rpm: float) -
 
 
 def order_lines(drivetrain: c.Drivetrain, reference: str) -> tuple:
-    """Every mesh's :data:`HARMONICS` as :class:`OrderLine`."""
+    """Every mesh's :data:`HARMONICS` as :class:`OrderLine`; a planetary stage's meshes, which share one mesh
+    frequency, as one line named by the stage."""
     plant = resolve(drivetrain)
     ratios = plant.speed_ratios(reference)
-    return tuple(OrderLine(p.name, h, p.cycles_per_revolution(ratios)) for p in plant.meshes for h in HARMONICS)
+    meshes = {(p.stage or p.name): p.cycles_per_revolution(ratios) for p in plant.meshes}
+    return tuple(OrderLine(name, h, order) for name, order in meshes.items() for h in HARMONICS)
 
 
 def crossings(points, lines) -> tuple:
