@@ -5,7 +5,10 @@ The data flow is one way: a model file (:func:`load_model`) or the Python API gi
 :class:`Drivetrain` description; a scenario (:func:`nominal`, :func:`runup`) resolves it once,
 builds the exudyn system, solves it and returns a :class:`Result` of numpy arrays; metrics,
 order analysis, plots and reports read the result. The optimizer (:func:`optimize`) only
-changes the description and reads metrics.
+changes the description and reads metrics. The studies (:func:`optimize`,
+:func:`run_design_study`, :func:`tmd_tuning`, :func:`sweep_systems`) take a :class:`Model`: the
+drivetrain with its operating point and settings, which a model file gives or a script builds
+(``pv.Model(drivetrain=..., operating_point=...)``, docs/python_api.md).
 
 The sub-packages are layers, each importing only from those below it:
 ``gears`` and ``signals`` (numbers and signal processing), ``drivetrain`` (description,

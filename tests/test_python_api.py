@@ -77,7 +77,8 @@ def test_model_fields_of_the_wrong_kind_are_named(model):
 
 @pytest.fixture(scope="module")
 def design(model):
-    """A small budget (the starts use it all): 11 simulations, about 5 s CPU on two workers."""
+    """A small budget, which the starts use up: 11 simulations of about 0.7 s CPU and the step check,
+    11 s CPU in all (measured with workers=1)."""
     return pv.optimize(model, budget=6, workers=2, progress=False, mesh="stage2")
 
 
