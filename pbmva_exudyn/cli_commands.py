@@ -154,7 +154,8 @@ def cmd_simulate(args):
     model = _load(args)
     op = _operating_point(model, args)
     plant = _plant_with_absorber(model, args)
-    solver = dataclasses.replace(_solver(args), dofs=_dofs(args, model, plant))
+    solver = dataclasses.replace(_solver(args), dofs=_dofs(args, model, plant),
+                                 bodies=getattr(args, "bodies", None) or model.bodies)
     if args.scenario == "nominal":
         result = scenarios.nominal(plant, op, model.controller, solver, end_time=args.end_time,
                                    revolutions=args.revolutions, order_shaft=args.order_shaft)

@@ -168,6 +168,8 @@ def build_parser(commands: dict) -> Parser:
                    help="symbolic: compiled user functions (default); python: plain Python user functions "
                    "(cross-check, slower); linear: constant stiffness, no contact loss")
     dofs_arg(q)
+    q.add_argument("--bodies", choices=("linear", "rigid"), help="at 6 DOF: the linear lateral model (faster, no "
+                   "gyroscopic terms) or exudyn rigid bodies (default: the model's [model] bodies, else linear)")
     absorber_args(q)
     q.add_argument("--json", metavar="FILE", help="write the summary metrics as JSON")
     q.add_argument("--npz", metavar="FILE", help="write the result as NPZ: every time history, with a header of "

@@ -62,6 +62,9 @@ class Model:
         tuning needs it.
     dofs : int
         Kinematic level of the designs' simulations: 1 (a spin per shaft) or 6.
+    bodies : str
+        At 6 DOF, how ``pbmva simulate`` moves the shafts: ``"linear"`` (the linear lateral model, the
+        default) or ``"rigid"`` (exudyn rigid bodies with gyroscopic terms).
     name, description : str
         Default: the drivetrain's.
     path : str
@@ -86,6 +89,7 @@ class Model:
     name: str = ""
     description: str = ""
     path: str = ""
+    bodies: str = "linear"
 
     def __post_init__(self):
         if not isinstance(self.drivetrain, Drivetrain):
@@ -98,6 +102,8 @@ class Model:
                 raise TypeError(f"Model({field}=...) takes a pv.{kind.__name__}, got {_kind(value)}")
         if self.tmd is not None and not isinstance(self.tmd, TmdSettings):
             raise TypeError(f"Model(tmd=...) takes a pv.TmdSettings or None, got {_kind(self.tmd)}")
+        if self.bodies not in ("linear", "rigid"):
+            raise ValueError(f"Model(bodies={self.bodies!r}): must be 'linear' or 'rigid'")
         if self.dofs not in (1, 6):
             raise ValueError(f"Model(dofs={self.dofs!r}): must be 1 or 6")
         shafts = self.drivetrain.shafts

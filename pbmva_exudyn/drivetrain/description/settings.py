@@ -169,6 +169,10 @@ class SolverSettings:
     dofs : int
         Kinematic level: 1 (a spin per shaft) or 6 (shafts as rigid bodies on their bearings,
         :mod:`~pbmva_exudyn.drivetrain.build.rigid_builder`).
+    bodies : str
+        At 6 DOF: ``"linear"``, the linear lateral model (the faster equivalent, no gyroscopic terms), or
+        ``"rigid"``, exudyn rigid bodies with gyroscopic effects and large rotations
+        (:data:`~pbmva_exudyn.drivetrain.build.rigid_builder.BODIES`).
     """
 
     step: float | None = None
@@ -185,6 +189,7 @@ class SolverSettings:
     max_memory: float = 1.5e9
     progress: bool = False
     dofs: int = 1
+    bodies: str = "linear"
 
 
 @dataclass(frozen=True)

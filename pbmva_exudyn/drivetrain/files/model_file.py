@@ -368,7 +368,7 @@ def parse_model(text: str, path: str = "<string>") -> Model:
                           {n: (v["inertia_kg_m2"], v["stiffness_Nm_per_rad"], v["damping_Nms_per_rad"])
                            for n, v in variants.items()})
     return Model(drivetrain, operating_point, controller, absorber, runup, tmd, tables["model"].get("dofs", 1),
-                 path=str(path))
+                 path=str(path), bodies=tables["model"].get("bodies", "linear"))
 
 
 def load_model(path) -> Model:

@@ -216,6 +216,10 @@ def _dofs(v):
     return None if v in (1, 6) else "must be 1 (torsional) or 6 (shafts as rigid bodies on bearings)"
 
 
+def _bodies(v):
+    return None if v in ("linear", "rigid") else "must be 'linear' (the linear lateral model) or 'rigid' (exudyn rigid bodies)"
+
+
 def _damping_model(v):
     return None if v in ("mesh", "rayleigh", "modal") else "must be 'mesh', 'rayleigh' or 'modal'"
 
@@ -234,7 +238,8 @@ def _orders(v):
 # key -> (type, required, check); int values are accepted where a float is asked, and every
 # float must be finite.
 SCHEMA = {
-    "model": {"name": (str, True, None), "description": (str, False, None), "dofs": (int, False, _dofs)},
+    "model": {"name": (str, True, None), "description": (str, False, None), "dofs": (int, False, _dofs),
+              "bodies": (str, False, _bodies)},
     "gear": {
         "name": (str, True, None), "shaft": (str, True, None), "teeth": (int, True, TEETH),
         "module_m": (float, True, MODULE), "face_width_m": (float, True, FACE_WIDTH),

@@ -222,7 +222,7 @@ def _solve(dt, drive_shaft, speed, max_speed, end_time, solver, scenario, window
     steps = check_size(dt, end_time, step, store_from, solver)
     transitions = {name: solver.ramp_steps * step * f
                    for name, f in mesh_frequencies(dt, drive_shaft, max_speed).items()}
-    system = build_level(dt, initial(dt), solver.formulation, transitions, solver.dofs)
+    system = build_level(dt, initial(dt), solver.formulation, transitions, solver.dofs, solver.bodies)
     options = dict(store_from=store_from, newton_tolerance=solver.newton_tolerance)
     if solver.progress and steps > PROGRESS_STEPS:
         bar = tqdm(total=steps, unit="step", unit_scale=True, desc=f"{scenario} {dt.name}", file=sys.stderr,
@@ -237,7 +237,8 @@ def _solve(dt, drive_shaft, speed, max_speed, end_time, solver, scenario, window
             bar.close()
     return Result.from_raw(raw, system, scenario, drive_shaft, window,
                            dict(extra, step_s=step, formulation=solver.formulation, method=method,
-                                **({"dofs": 6} if solver.dofs == 6 else {})))
+                                **({"dofs": 6} if solver.dofs == 6 else {}),
+                                **({"bodies": "rigid"} if solver.dofs == 6 and solver.bodies == "rigid" else {})))
 
 
 def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSettings = ControllerSettings(),
