@@ -52,9 +52,9 @@ class Model:
         PI speed controller of the drive shaft (default: 2 Hz bandwidth, damping ratio 1).
     absorber : AbsorberSettings, optional
         Where and how a PBMVA is designed: shaft, candidate orders per revolution of that
-        shaft [-], amplitude bound [Nm]. Default: on the drive shaft with the settings' default
-        orders (25, 50, 75), as a model file without ``[absorber]``; give the orders of your
-        gearbox's meshes.
+        shaft [-], amplitude bound [Nm]. Default: ``AbsorberSettings(drive_shaft)``, as a model
+        file without ``[absorber]`` (no orders given: the designs take the first mesh order that
+        is whole on the shaft and its harmonics).
     runup : RunupSettings
         Speed ramp of a run-up (default: 0 to 1250 rpm in 4 s).
     tmd : TmdSettings, optional
