@@ -9,6 +9,7 @@ translate; planet modes: N - 3 fold, the central members stay still).
 """
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -210,3 +211,18 @@ def test_nrel_planet_bearings_carry_the_carrier_torque():
         assert stage.centre_distance * sum(tangential) == pytest.approx(carrier_torque, rel=1e-6)
         assert tangential == pytest.approx([carrier_torque / (3 * stage.centre_distance)] * 3, rel=1e-6)
         assert np.linalg.norm(forces[f"{name}.carrier_bearing"]) < 1e-6 * carrier_torque
+
+
+def test_cli_modes_of_the_model_file_and_the_refused_run(tmp_path, capsys):
+    from pbmva_exudyn.cli import main
+
+    out = tmp_path / "modes.json"
+    assert main(["modes", "lin_parker_1999", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert data["dofs"] == 6
+    f = [m["natural_frequency_Hz"] for m in data["modes"]]
+    assert f[1:] == pytest.approx([value for value, _ in published(4)][1:], rel=1e-3)
+    capsys.readouterr()
+    assert main(["simulate", "lin_parker_1999"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "the 6-DOF time domain takes no planetary stage" in err
