@@ -27,8 +27,18 @@ def test_the_window_is_the_least_common_multiple_of_the_denominators(pairs):
     assert all((n * Fraction(a, b)).denominator == 1 for a, b in pairs)
     # no smaller window holds whole cycles of them all: every window that does is a multiple of n, so
     # it is enough that n over any of its prime factors does not
-    primes = [q for q in range(2, n + 1) if n % q == 0 and all(q % r for r in range(2, int(q**0.5) + 1))]
-    assert all(any(((n // q) * Fraction(a, b)).denominator != 1 for a, b in pairs) for q in primes)
+    assert all(any(((n // q) * Fraction(a, b)).denominator != 1 for a, b in pairs) for q in _prime_factors(n))
+
+
+def _prime_factors(n):
+    """By trial division up to sqrt(n): the window runs to millions of revolutions, a sieve to n took 0.3 s."""
+    factors, q = set(), 2
+    while q * q <= n:
+        while n % q == 0:
+            factors.add(q)
+            n //= q
+        q += 1
+    return factors | ({n} if n > 1 else set())
 
 
 def test_an_irrational_order_and_a_limit_are_refused_by_name():
