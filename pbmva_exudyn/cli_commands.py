@@ -269,6 +269,26 @@ def _optimize_robust(args, model, orders):
     return 0
 
 
+def cmd_identify(args):
+    """Fit the mesh damping ratio to a measured run-up order curve (and give its uncertainty)."""
+    from .absorbers.damping.identify import identify
+    from .drivetrain.description.settings import RPM
+
+    model = _load(args)
+    runup = model.runup
+    if args.to is not None:
+        runup = dataclasses.replace(runup, end_speed=args.to * RPM)
+    if args.ramp_time is not None:
+        runup = dataclasses.replace(runup, ramp_time=args.ramp_time)
+    r = identify(model, args.measured, args.order, args.mesh, args.json, runup, args.controlled)
+    print(f"mesh {r['mesh']}, order {r['order']:g}: damping ratio {r['damping_ratio']:.4g} +- "
+          f"{r['damping_ratio_std']:.2g} (95 %: {r['interval_95'][0]:.4g}-{r['interval_95'][1]:.4g}; the model's "
+          f"{r['model_damping_ratio']:.4g}), rms log residual {r['rms_log_residual']:.3g}, {r['runups']} run-ups")
+    if args.json:
+        _wrote(args.json)
+    return 0
+
+
 def cmd_runup(args):
     """Run-up of one system with order analysis and a waterfall."""
     from .study.commands import runup_study, runup_table
@@ -435,7 +455,8 @@ def _int_list(text, option):
 
 COMMANDS = {"stiffness": cmd_stiffness, "simulate": cmd_simulate, "draw": cmd_draw, "tmd": cmd_tmd,
             "optimize": cmd_optimize, "runup": cmd_runup, "sweep": cmd_sweep, "reproduce": cmd_reproduce,
-            "models": cmd_models, "check": cmd_check, "modes": cmd_modes, "campbell": cmd_campbell}
+            "models": cmd_models, "check": cmd_check, "modes": cmd_modes, "campbell": cmd_campbell,
+            "identify": cmd_identify}
 """Command name -> its function."""
 def _failed(message, status):
     """Log the one-line ``message`` of a failure (with its traceback at DEBUG) and return the exit ``status``."""

@@ -227,6 +227,17 @@ def build_parser(commands: dict) -> Parser:
                    "earlier study (without --resume or --force such an --out is refused)")
     q.add_argument("--no-progress", action="store_true", help="no progress bar")
 
+    q = command("identify", "mesh damping ratio fitted to a measured run-up order curve")
+    model_arg(q)
+    q.add_argument("--measured", required=True, metavar="CSV", help="the measured order curve: columns "
+                   "speed_rpm,amplitude_N (as `pbmva runup --json` reports order_slices)")
+    q.add_argument("--order", required=True, type=number(), metavar="N", help="the order of the curve [-]")
+    q.add_argument("--mesh", metavar="NAME", help="the mesh whose contact force was measured (default the first)")
+    q.add_argument("--to", type=number(), metavar="RPM", help="end speed of the run-up [rpm] (default: the model's)")
+    q.add_argument("--ramp-time", type=number(), metavar="S", help="ramp time [s] (default: the model's)")
+    q.add_argument("--controlled", action="store_true", help="a PI-controlled run-up, as `pbmva runup --controlled`")
+    q.add_argument("--json", metavar="FILE", help="write the fit as JSON (damping_ratio, its std and interval)")
+
     q = command("runup", "run-up of one system with waterfall and order slices")
     model_arg(q)
     absorber_args(q)

@@ -178,13 +178,33 @@ def test_the_design_example_runs_as_a_script(tmp_path):
     assert "+".join(str(e.pole_pairs) for e in springs) == best.group(1)
 
 
-def test_the_python_api_page_runs(tmp_path, monkeypatch):
-    """The code blocks of docs/python_api.md, in order, as one script."""
+@pytest.fixture(scope="module")
+def page(tmp_path_factory):
+    """The namespace of the code blocks of docs/python_api.md, run in order as one script, and its folder."""
     blocks = re.findall(r"```python\n(.*?)```", (ROOT / "docs" / "python_api.md").read_text(), re.S)
-    monkeypatch.chdir(tmp_path)
-    namespace = {}
-    exec(compile("\n".join(blocks), "docs/python_api.md", "exec"), namespace)
+    folder = tmp_path_factory.mktemp("page")
+    with pytest.MonkeyPatch.context() as patch:
+        patch.chdir(folder)
+        namespace = {}
+        exec(compile("\n".join(blocks), "docs/python_api.md", "exec"), namespace)
+    return namespace, folder
+
+
+def test_the_python_api_page_runs(page):
+    namespace, folder = page
+    # measured: the helical stage's 1858 N p2p falls by 90 % with 35 Nm at order 23
     assert namespace["best"].reduction_percent > 50.0
     assert namespace["checked"] == pytest.approx(namespace["best"].cost, rel=0.005)
-    assert (tmp_path / "absorber.json").is_file()
+    assert (folder / "absorber.json").is_file()
     assert namespace["verdict"]["p2p_reduction_percent"][1] > 50.0
+
+
+def test_a_design_study_of_a_python_model_writes_a_design_that_reproduces(page, tmp_path):
+    model = page[0]["model"]
+    rows = pv.run_design_study(model, budget=2, workers=1, out_dir=tmp_path, progress=False)
+    assert [row["orders"] for row in rows] == [[23]]
+    springs = pv.load_absorber(tmp_path / "best_absorber.json")
+    p2p = pv.nominal(model.drivetrain.replace(add=springs), model.operating_point, model.controller).metrics()
+    assert rows[0]["cost_N"] == pytest.approx(p2p["contact_force_p2p_N"], rel=0.005)
+    assert rows[0]["reduction_percent"] > 50.0
+    assert (tmp_path / "validation_resonance.png").stat().st_size > 10_000
