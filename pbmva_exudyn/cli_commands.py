@@ -156,6 +156,8 @@ def cmd_simulate(args):
     plant = _plant_with_absorber(model, args)
     solver = dataclasses.replace(_solver(args), dofs=_dofs(args, model, plant),
                                  bodies=getattr(args, "bodies", None) or model.bodies)
+    if solver.bodies == "rigid" and solver.dofs != 6:
+        raise InputError("--bodies rigid: rigid bodies are the 6-DOF level's; add --dofs 6 (or [model] dofs = 6)")
     if args.scenario == "nominal":
         result = scenarios.nominal(plant, op, model.controller, solver, end_time=args.end_time,
                                    revolutions=args.revolutions, order_shaft=args.order_shaft)

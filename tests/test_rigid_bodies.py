@@ -180,3 +180,31 @@ def test_a_rigid_mesh_between_two_bodies_of_the_users_own_system():
     mbs.Assemble()
     mbs.SolveStatic(exudyn.SimulationSettings())
     assert float(mbs.GetSensorValues(force)) == pytest.approx(1000.0 / mesh.driven_radius, rel=1e-6)
+
+
+def test_rigid_bodies_need_six_dof(model):
+    dt, _ = nominal_drivetrain(model.drivetrain, model.operating_point, model.controller)
+    with pytest.raises(ValueError, match=r"^bodies = 'rigid' is the 6-DOF level's: it needs dofs = 6$"):
+        build_level(dt, static_state(dt, "fast", 100.0), dofs=1, bodies="rigid")
+
+
+def test_the_cli_simulates_on_rigid_bodies(tmp_path):
+    """``pbmva simulate MODEL --bodies rigid`` at the model's dofs = 6 records the bodies and gives the linear
+    level's contact-force p2p within 0.1 %; at 1 DOF it is refused in one line (exit 2)."""
+    import json
+    import subprocess
+    import sys
+
+    runs = {}
+    for bodies in ("linear", "rigid"):
+        out = tmp_path / f"{bodies}.json"
+        subprocess.run([sys.executable, "-m", "pbmva_exudyn", "simulate", MODEL, "--bodies", bodies, "--json",
+                        str(out)], check=True, capture_output=True)
+        runs[bodies] = json.loads(out.read_text())
+    assert runs["rigid"]["bodies"] == "rigid" and "bodies" not in runs["linear"]
+    assert runs["rigid"]["contact_force_p2p_N"] == pytest.approx(runs["linear"]["contact_force_p2p_N"], rel=1e-3)
+    done = subprocess.run([sys.executable, "-m", "pbmva_exudyn", "simulate", "wind_turbine", "--bodies", "rigid"],
+                          capture_output=True, text=True)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        "pbmva: error: --bodies rigid: rigid bodies are the 6-DOF level's; add --dofs 6 (or [model] dofs = 6)"]

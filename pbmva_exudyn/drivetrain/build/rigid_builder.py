@@ -361,12 +361,14 @@ def build_level(drivetrain: c.Drivetrain, initial: InitialState, formulation: st
     Raises
     ------
     ValueError
-        For a level not in :data:`DOFS` or bodies not in :data:`BODIES`.
+        For a level not in :data:`DOFS`, bodies not in :data:`BODIES`, or rigid bodies at 1 DOF.
     """
     if dofs not in DOFS:
         raise ValueError(f"dofs must be one of {DOFS}, got {dofs!r}")
     if bodies not in BODIES:
         raise ValueError(f"bodies must be one of {BODIES}, got {bodies!r}")
+    if bodies == "rigid" and dofs != 6:
+        raise ValueError("bodies = 'rigid' is the 6-DOF level's: it needs dofs = 6")
     if dofs == 6:
         return (RigidBodySystem if bodies == "rigid" else SixDofSystem)(drivetrain, initial, formulation, transitions)
     return build(drivetrain, initial, formulation, transitions)
