@@ -18,8 +18,12 @@ projected on that normal. Departures:
   part F tan(beta_b) enters the deflection through the axial displacements and the tilts, and so
   gives the tilting moments F tan(beta_b) r_w;
 - the spin is the torsional level's coordinate and the shafts turn about fixed axes: no
-  gyroscopic or centrifugal terms, no tooth friction, no gravity; the lines of centres all lie
-  along the housing's x axis (a straight gearbox), each driven gear on the +x side of its driver.
+  centrifugal terms, no tooth friction, no gravity; the lines of centres all lie along the
+  housing's x axis (a straight gearbox), each driven gear on the +x side of its driver; the gear
+  bodies' gyroscopic moments are :func:`gyroscopic_matrix` (the Campbell diagram's), the time
+  domain here has none;
+- a planetary stage is Lin and Parker's planar model (:func:`planar_coordinates`,
+  docs/planetary_6dof.md) for the modes and statics; the time domain takes none.
 
 Coordinates. Each shaft carrying a gear has five lateral coordinates
 (:data:`~pbmva_exudyn.drivetrain.description.bearings.LATERAL`) at the centre of mass of its gear blanks, so
