@@ -15,7 +15,7 @@ from pbmva_exudyn import exudyn_items as items
 from pbmva_exudyn.drivetrain.build.rigid_builder import RigidBodySystem, build_level
 from pbmva_exudyn.drivetrain.description import components as c
 from pbmva_exudyn.drivetrain.files.model_file import load_model
-from pbmva_exudyn.drivetrain.plant.lateral_model import sixdof_linear_model
+from pbmva_exudyn.drivetrain.plant.lateral_model import gyroscopic_matrix, sixdof_linear_model
 from pbmva_exudyn.drivetrain.plant.statics import InitialState, static_state
 from pbmva_exudyn.drivetrain.solve.scenarios import nominal_drivetrain
 from pbmva_exudyn.gears.geometry import GearGeometry
@@ -88,6 +88,30 @@ def test_a_spinning_disc_whirls_as_the_closed_form(rpm):
     assert frequencies == pytest.approx(np.array(expected) / (2 * math.pi), rel=1e-6)
     if rpm:
         assert forward > backward
+
+
+@pytest.mark.parametrize("rpm", [1000.0, 20000.0])
+def test_spinning_rigid_bodies_have_the_campbell_models_modes(model, rpm):
+    """Linearised by exudyn while spinning, the undamped rigid-body system's modes (gyroscopic terms from the
+    bodies) are those of the linear lateral model with ``w G`` (lateral_model.gyroscopic_matrix, the Campbell
+    diagram's model) to 1e-9: at 20 000 rpm the tilting pair splits 2923/7811 -> 7494/8145 Hz."""
+    dt = _undamped(model.drivetrain)
+    speed = rpm * math.pi / 30
+    start = InitialState({"fast": 0.0, "slow": 0.0}, {"fast": speed, "slow": speed * 25 / 120})
+    system = RigidBodySystem(dt, start, "linear")
+    m, k, d = system.mbs.ComputeLinearizedSystem(exudyn.SimulationSettings(), projectIntoConstraintNullspace=True)[:3]
+    linear = sixdof_linear_model(dt)
+    rigid = _damped_frequencies(m, k, d)
+    reference = _damped_frequencies(linear.mass, linear.stiffness, linear.damping + speed * gyroscopic_matrix(dt, "fast"))
+    assert len(rigid) == len(reference) == 11
+    assert rigid == pytest.approx(reference, rel=1e-9)
+
+
+def _damped_frequencies(mass, stiffness, damping):
+    n = len(mass)
+    state = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(mass, stiffness), -np.linalg.solve(mass, damping)]])
+    eig = np.linalg.eigvals(state)
+    return np.sort(eig.imag[eig.imag > 1e-3]) / (2 * math.pi)
 
 
 def _undamped(drivetrain):
