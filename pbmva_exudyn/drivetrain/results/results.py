@@ -218,6 +218,14 @@ class Result:
             # the axial force follows the contact force (torsional model: it has no equation of its own)
             "axial_force_mean_N": float(p.axial_force(f.mean())), "axial_force_p2p_N": float(p.axial_force(p2p)),
         }
+        steady = self.settings.get("steady_state", {}).get(name)
+        if steady:
+            # a quasi-periodic run: the long-time extremes over its torus (solve/steady_state.py), not the window's
+            out.update(contact_force_p2p_window_N=p2p, contact_force_p2p_N=steady["p2p_N"],
+                       contact_force_min_N=steady["min_N"], contact_force_max_N=steady["max_N"],
+                       contact_force_p2p_error_N=steady["error_N"], p2p_converged=steady["converged"],
+                       transmitted_torque_p2p_Nm=p.driven_radius * steady["p2p_N"],
+                       axial_force_p2p_N=float(p.axial_force(steady["p2p_N"])))
         if self.scenario == "nominal":
             shaft = self.order_shaft()
             orders = self.default_orders(name) if orders is None else orders

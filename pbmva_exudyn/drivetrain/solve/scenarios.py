@@ -26,6 +26,7 @@ from ..plant.lateral_model import lateral_model, sixdof_modes
 from ..plant.modal import linear_modes
 from .order_window import OrderWindowError, nominal_window
 from .periodic_start import periodic_start
+from .steady_state import SteadyStateError, steady_metrics, torus_steady_state
 from ..plant.plant import resolve
 from ..results.results import Result
 from ..build.rigid_builder import build_level
@@ -260,13 +261,17 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
         (:func:`~pbmva_exudyn.drivetrain.solve.order_window.nominal_window`: one for a single stage; orders that
         would need more than :data:`~pbmva_exudyn.drivetrain.solve.order_window.MAX_WINDOW_REVOLUTIONS` are left
         unresolved, and their metrics say so). The order analysis starts :data:`ORDER_MARGIN` of a
-        revolution earlier.
+        revolution earlier. When the default leaves orders unresolved (a quasi-periodic response: stages
+        meshing at incommensurate frequencies) the run starts on the torus of
+        :mod:`~pbmva_exudyn.drivetrain.solve.steady_state` with no settling, and its metrics give the long-time
+        extremes with an error estimate; a given number of revolutions is plain time-marching.
     order_shaft : str, optional
         Shaft whose revolutions count the window and the orders (default the drive shaft).
     whole_shafts : sequence of str
         Shafts that must turn whole revolutions in the window too (an absorber's shaft).
     settle_time : float, optional
-        Time before the window [s]; by default :func:`~pbmva_exudyn.drivetrain.solve.scenarios.settling_time`.
+        Time before the window [s]; by default :func:`~pbmva_exudyn.drivetrain.solve.scenarios.settling_time`
+        (none from the torus start).
     end_time : float, optional
         Simulated time [s]; by default settle time + window. The window is the last
         ``revolutions`` revolutions before ``end_time``.
@@ -291,7 +296,16 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
     elif revolutions < 1:
         raise ScenarioError(f"revolutions must be >= 1, got {revolutions}")
     speed = op.speed * abs(resolve(dt).speed_ratios(op.drive_shaft)[order_shaft])
-    settle = settling_time(dt, op.drive_shaft, solver.dofs) if settle_time is None else settle_time
+    pi_gains = (gains["kp_Nms_per_rad"], gains["ki_Nm_per_rad"])
+    # a quasi-periodic run starts on its torus, in steady state at once, and reports the long-time extremes;
+    # a periodic run keeps its start and settling and reads a whole period (the torus start moves the Table 3
+    # optimiser's path: its golden amplitude by 4.9 %)
+    steady = _torus(dt, op, pi_gains, solver) if unresolved else None
+    quasi_periodic = steady is not None
+    if settle_time is not None:
+        settle = settle_time
+    else:
+        settle = 0.0 if quasi_periodic else settling_time(dt, op.drive_shaft, solver.dofs)
     window = revolutions * 2 * math.pi / speed
     needed = settle + window
     if end_time is None:
@@ -306,9 +320,27 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
         extra["unresolved_orders"] = unresolved
 
     def start(drivetrain):
-        return periodic_start(drivetrain, op.drive_shaft, op.speed, (gains["kp_Nms_per_rad"], gains["ki_Nm_per_rad"]))
-    return _solve(dt, op.drive_shaft, op.speed, op.speed, end_time, solver, "nominal",
-                  (end_time - window, end_time), extra, start, store_from=analysis_start)
+        if quasi_periodic:
+            return steady.state()
+        return periodic_start(drivetrain, op.drive_shaft, op.speed, pi_gains)
+    result = _solve(dt, op.drive_shaft, op.speed, op.speed, end_time, solver, "nominal",
+                    (end_time - window, end_time), extra, start, store_from=analysis_start)
+    if quasi_periodic:
+        result.settings["steady_state"] = steady_metrics(steady, result, _torus(dt, op, pi_gains, solver, 0.5))
+        result.settings["torus_frequencies_Hz"] = list(steady.frequencies)
+    return result
+
+
+def _torus(dt: c.Drivetrain, op: OperatingPoint, gains: tuple, solver: SolverSettings, scale: float = 1.0):
+    """The nominal run's steady state on its torus (:mod:`~pbmva_exudyn.drivetrain.solve.steady_state`), or
+    None where it does not apply: the linear formulation, the 6-DOF level (its start is the torsional
+    one of :func:`~pbmva_exudyn.drivetrain.solve.periodic_start.periodic_start`), or no convergence."""
+    if solver.formulation == "linear" or solver.dofs != 1:
+        return None
+    try:
+        return torus_steady_state(dt, op.drive_shaft, op.speed, gains, scale=scale)
+    except SteadyStateError:
+        return None
 
 
 def runup(plant: c.Drivetrain, op: OperatingPoint, runup: RunupSettings = RunupSettings(),
