@@ -226,3 +226,11 @@ def test_cli_modes_of_the_model_file_and_the_refused_run(tmp_path, capsys):
     assert main(["simulate", "lin_parker_1999"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "the 6-DOF time domain takes no planetary stage" in err
+
+
+def test_a_floating_sun_on_one_planet_has_no_static_equilibrium_in_one_line():
+    stage = stage_drivetrain(4)["stage"]
+    one = dataclasses.replace(stage, planets=1, sun_bearing_stiffness=0.0)
+    with pytest.raises(ValueError) as err:
+        static_support_forces(c.Drivetrain("one", (one,)), "carrier", {"sun": 1.0})
+    assert len(str(err.value).splitlines()) == 1 and "no static equilibrium" in str(err.value)

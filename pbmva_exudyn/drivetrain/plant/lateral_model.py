@@ -511,12 +511,23 @@ def static_support_forces(drivetrain: c.Drivetrain, held: str, torques: dict) ->
     dict
         :class:`PlanarSupport` name -> the force its body puts on the housing (a planet on its pin), x and y
         of the housing [N], or the support's torque (one entry) [Nm].
+
+    Raises
+    ------
+    ValueError
+        When a coordinate is held by nothing stiff.
     """
     model = sixdof_linear_model(drivetrain, (held,))
     lateral = lateral_model(drivetrain, time_domain=False)
     load = np.zeros(len(model.names))
     for shaft, torque in torques.items():
         load[model.names.index(shaft)] += torque
+    eigen = np.abs(np.linalg.eigvalsh(model.stiffness))
+    # a loose coordinate leaves an eigenvalue at rounding level (1e-19 of the largest); the NREL gearbox's
+    # smallest is 7e-7 of its largest
+    if np.min(eigen) < 1e-13 * np.max(eigen):
+        raise ValueError(f"drivetrain {drivetrain.name!r}: with {held!r} held a coordinate is held by no "
+                         "stiffness (a floating member on too few meshes?), so it has no static equilibrium")
     q = np.linalg.solve(model.stiffness, load)[len(model.names) - len(lateral.physical):]
     return {support.name: support.forces(q) for support in lateral.supports}
 
