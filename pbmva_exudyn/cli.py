@@ -52,10 +52,14 @@ def _configure_logging(level):
 
 
 def _check_before_run(args):
-    """The worker count and every output path (its suffix, folder and rights) of the command, before
-    anything runs or is written."""
+    """The options that have no effect with the others given, the worker count and every output path
+    (its suffix, folder and rights) of the command, before anything runs or is written."""
     from .files import FIGURE_SUFFIXES, check_output_file, check_output_folder
 
+    unused = getattr(args, "unused", None)  # a command's parser sets it
+    problem = unused and unused(args)
+    if problem:
+        raise InputError(problem)
     workers = getattr(args, "workers", None)
     if workers is not None and not 1 <= workers <= WORKER_CAP:
         raise InputError(f"workers = {workers}: --workers must be from 1 to {WORKER_CAP} (4 per CPU)")
@@ -164,4 +168,3 @@ def _run(args) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
-

@@ -224,18 +224,18 @@ def cmd_optimize(args):
     """Design PBMVAs over combinations of candidate orders (paper Table 3)."""
     from .study.design_study import run_design_study
 
+    orders = None if args.orders is None else _orders(args.orders)
+    for option in ("speeds", "torques"):
+        _items(getattr(args, option), f"--{option}")
+    if args.combinations not in ("all", "singles"):
+        for part in _items(args.combinations, "--combinations", ";"):
+            _items(part, "--combinations", "+")
     model = _load(args)
-    orders = _int_list(args.orders, "--orders") if args.orders else None
     if args.damping_scales is not None:
         return _optimize_robust(args, model, orders)
-    if args.objective != "point" or args.schedule or args.never_worse or args.weights:
+    if args.objective != "point" or args.schedule:
         from .study.map_command import run_map_design
 
-        given = [option for option, value in (("--mesh", args.mesh), ("--speed", args.speed), ("--torque", args.torque))
-                 if value is not None] + (["--combinations"] if args.combinations != "all" else [])
-        if given:
-            raise InputError(f"{given[0]}: a map design takes its points from --speeds and --torques and designs one "
-                             "configuration (--orders); leave it out")
         objective = "weighted" if args.objective in ("map", "point") else args.objective
         run_map_design(model, args.out, args.speeds, args.torques, args.weights, objective=objective,
                        never_worse=args.never_worse, schedule=args.schedule, orders=orders, budget=args.budget,
@@ -419,11 +419,7 @@ def cmd_check(args):
     one is not. --update makes the new file the reference, on purpose."""
     from .study.check import check_files, format_rows, summary, update_reference
 
-    metrics = None
-    if args.metrics is not None:
-        metrics = [name.strip() for name in args.metrics.split(",") if name.strip()]
-        if not metrics:
-            raise InputError(f"--metrics {args.metrics!r}: names no metric")
+    metrics = None if args.metrics is None else _items(args.metrics, "--metrics", what="metric")
     if not Path(args.new).is_file():
         raise InputError(f"NEW {args.new!r}: no such file")
     if not args.update or Path(args.against).exists():
@@ -438,20 +434,41 @@ def cmd_check(args):
     return 0
 
 
+def _items(text, option, separator=",", what="value"):
+    """The items of an option's list, stripped; a list with an empty item (``25,,50``, a separator at
+    an end) or none is refused, not read as a shorter list."""
+    items = [item.strip() for item in text.split(separator)]
+    if not any(items):
+        raise InputError(f"{option} {text!r}: names no {what}")
+    if "" in items:
+        raise InputError(f"{option} {text!r}: item {items.index('') + 1} is empty (a value is missing between "
+                         f"two {separator!r} or at an end)")
+    return items
+
+
 def _number_list(text, option):
+    items = _items(text, option)
     try:
-        values = [float(v) for v in text.split(",") if v.strip()]
+        values = [float(v) for v in items]
     except ValueError:
         raise InputError(f"{option} must be a comma-separated list of numbers, got {text!r}") from None
-    if not values or any(not math.isfinite(v) or v <= 0 for v in values):
+    if any(not math.isfinite(v) or v <= 0 for v in values):
         raise InputError(f"{option} values must be > 0, got {text!r}")
     return values
 
 
-def _int_list(text, option):
+def _orders(text, option="--orders"):
+    """The whole orders of ``--orders``, each in the range of a magnetic spring's pole pairs (which an
+    absorber file must keep, so ``simulate --absorber`` reads what ``optimize`` writes)."""
+    from .drivetrain.files.model_schema import ORDER
+
     values = _number_list(text, option)
     if any(not v.is_integer() for v in values):
         raise InputError(f"{option} must be whole numbers, got {text!r}")
+    for order in values:
+        if ORDER(order):
+            raise InputError(f"{option} {text!r}: order {int(order)} {ORDER(order)} (the pole pairs of a magnetic "
+                             "spring)")
     return [int(v) for v in values]
 
 
@@ -465,5 +482,3 @@ def _failed(message, status):
     logger.error(message)
     logger.debug("where it failed:", exc_info=True)
     return status
-
-

@@ -5,6 +5,8 @@ one-line argparse errors, and help texts built from the live defaults.
 from __future__ import annotations
 
 import argparse
+import difflib
+import functools
 import logging
 import math
 import os
@@ -15,11 +17,70 @@ EXIT_INPUT = 2
 """Exit status of a bad input."""
 
 
+class _Recorded:
+    """Mixin of every option's action: the options given on the command line are recorded in
+    ``args.given`` (dest -> the option as typed), so that a check can tell a value given from a default."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        super().__call__(parser, namespace, values, option_string)
+        namespace.given = {**getattr(namespace, "given", {}), self.dest: option_string}
+
+
+@functools.cache
+def _recorded(action_class):
+    return type(action_class.__name__, (_Recorded, action_class), {})
+
+
 class Parser(argparse.ArgumentParser):
-    """argparse with the tool's one-line errors: ``pbmva: error: ...``, exit status 2, no usage block."""
+    """argparse with the tool's one-line errors: ``pbmva: error: ...``, exit status 2, no usage block.
+
+    An unknown option is reported by the command it was given to, with the closest option it has;
+    an option given where the others take its effect away (:meth:`no_effect`) is refused, naming both.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.rules = []
 
     def error(self, message):
         self.exit(EXIT_INPUT, f"pbmva: error: {message} (see `{self.prog} --help`)\n")
+
+    def no_effect(self, dest, when, reason):
+        """Refuse the option of ``dest`` if given while ``when(args)`` returns the text that names the
+        options which take its effect away (``"with --scenario runup"``), for the ``reason`` said."""
+        self.rules.append((dest, when, reason))
+
+    def parse_known_args(self, args=None, namespace=None):
+        for action in self._actions:
+            if action.option_strings and not isinstance(action, _Recorded):
+                action.__class__ = _recorded(type(action))
+        return super().parse_known_args(args, namespace)
+
+    def parse_args(self, args=None, namespace=None):
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            commands = next((a.choices for a in self._actions if isinstance(a, argparse._SubParsersAction)), {})
+            command = commands.get(getattr(parsed, "command", None), self)
+            command.error(command._unrecognized(extras))
+        return parsed
+
+    def unused(self, args):
+        """The one-line problem of the first option of ``args`` given where it has no effect, or None."""
+        given = getattr(args, "given", {})
+        for dest, when, reason in self.rules:
+            others = when(args) if dest in given else None
+            if others:
+                value = getattr(args, dest)
+                shown = "" if isinstance(value, bool) else f" {value!r}"
+                return (f"{given[dest]}{shown} has no effect {others}: {reason}; leave it out "
+                        f"(see `{self.prog} --help`)")
+        return None
+
+    def _unrecognized(self, extras):
+        known = [s for action in self._actions for s in action.option_strings]
+        close = [m for e in extras if e.startswith("-") for m in difflib.get_close_matches(e.split("=")[0], known, 1)]
+        hint = f"; did you mean {' or '.join(dict.fromkeys(close))}?" if close else ""
+        return f"unrecognized arguments: {' '.join(extras)}{hint}"
 
     def _get_values(self, action, arg_strings):
         # argparse drops a value "--" (``--speed=--``) and hands the option an empty list, which
@@ -70,7 +131,9 @@ def workers_arg(q, help_text):
                    help="where the simulations run: a process pool on this machine (default) or a dask cluster "
                    "(the 'cluster' extra): --scheduler's, or a LocalCluster of --workers processes")
     q.add_argument("--scheduler", metavar="ADDRESS", help="--executor dask: the tcp://host:port of a running dask "
-                   "scheduler (checked before the study starts)")
+                   "scheduler (checked before the study starts; default: a LocalCluster of --workers processes)")
+    q.no_effect("workers", lambda a: "with --scheduler" if a.scheduler else None,
+                "the cluster at --scheduler has its workers")
 
 
 def step_help():
@@ -112,7 +175,8 @@ def build_parser(commands: dict) -> Parser:
     def command(name, help_text):
         func = commands[name]
         q = sub.add_parser(name, help=help_text, description=func.__doc__)
-        q.set_defaults(func=func)
+        # the command's own check of options that the others given leave without effect
+        q.set_defaults(func=func, unused=q.unused)
         verbosity_args(q, argparse.SUPPRESS)
         return q
 
@@ -143,6 +207,7 @@ def build_parser(commands: dict) -> Parser:
     q.add_argument("--json", metavar="FILE", help="write the numbers as JSON")
     q.add_argument("--plot", metavar="FILE", help="plot K_m and K_ave (PNG or SVG)")
     q.add_argument("--cycles", type=number(), default=3.0, help="mesh cycles shown in the plot (default 3)")
+    q.no_effect("cycles", lambda a: None if a.plot else "without --plot", "they are the cycles the plot shows")
 
     q = command("simulate", "one run-up or nominal-point simulation")
     model_arg(q)
@@ -151,7 +216,8 @@ def build_parser(commands: dict) -> Parser:
                    "operating point, evaluated over whole revolutions after settling (Fig. 7). Default nominal")
     operating_args(q)
     q.add_argument("--end-time", type=number(), metavar="S",
-                   help="simulated time [s]; nominal: must cover settling + window; runup: the ramp time")
+                   help="simulated time [s]; nominal: must cover settling + window (default settling + window); "
+                   "runup: the ramp time (default the model's)")
     q.add_argument("--step", type=number(), metavar="S", help=step_help())
     q.add_argument("--revolutions", type=number(int, 1, strict=False),
                    help="nominal: whole revolutions of the order shaft in the window (default: the fewest that "
@@ -159,6 +225,9 @@ def build_parser(commands: dict) -> Parser:
     q.add_argument("--order-shaft", metavar="SHAFT",
                    help="nominal: the shaft whose revolutions count the window and the orders (default the drive "
                    "shaft)")
+    for dest in ("revolutions", "order_shaft"):
+        q.no_effect(dest, lambda a: "with --scenario runup" if a.scenario == "runup" else None,
+                    "it sets the window of the nominal scenario")
     q.add_argument("--max-steps", type=number(), metavar="N",
                    help=f"refuse a run of more steps (default {solver_defaults.max_steps:.3g})")
     q.add_argument("--max-memory", type=number(), metavar="GB",
@@ -195,11 +264,14 @@ def build_parser(commands: dict) -> Parser:
     q.add_argument("--orders", metavar="LIST", help="candidate orders, e.g. 25,50,75 (default: the model's)")
     q.add_argument("--combinations", default="all", metavar="all|singles|LIST",
                    help="all non-empty subsets (default), singles, or a list like '25;25+50'")
-    q.add_argument("--backend", default="scipy", help="scipy (Nelder-Mead with restarts), scipy-de "
+    q.add_argument("--backend", default="scipy", help="scipy (Nelder-Mead with restarts, the default), scipy-de "
                    "(differential evolution) or nomad (NOMAD 4 through PyNomadBBO)")
     q.add_argument("--cost", default="contact_force_p2p", help="contact_force_p2p (default), "
                    "transmitted_torque_p2p or contact_force_rms")
-    q.add_argument("--budget", type=int, default=None, help="evaluations per configuration")
+    from .absorbers.optimization import DEFAULT_BUDGET
+
+    q.add_argument("--budget", type=int, default=None, help=f"evaluations per configuration (default "
+                   f"{DEFAULT_BUDGET})")
     q.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     q.add_argument("--mesh", metavar="NAME", help="the mesh whose ripple the design minimises (default: of a "
                    "multi-stage model the worst of every mesh's p2p relative to its original)")
@@ -226,6 +298,7 @@ def build_parser(commands: dict) -> Parser:
     g.add_argument("--force", action="store_true", help="start afresh in a non-empty --out, writing over an "
                    "earlier study (without --resume or --force such an --out is refused)")
     q.add_argument("--no-progress", action="store_true", help="no progress bar")
+    optimize_rules(q)
 
     q = command("identify", "mesh damping ratio fitted to a measured run-up order curve")
     model_arg(q)
@@ -256,7 +329,7 @@ def build_parser(commands: dict) -> Parser:
                    help="speed fractions of the model's nominal speed, e.g. 0.5,0.75,1.0 (default %(default)s)")
     q.add_argument("--torques", default="1.0", metavar="FRACTIONS",
                    help="load torque fractions of the model's nominal torque, e.g. 0.5,1.0 (default %(default)s)")
-    workers_arg(q, "parallel worker processes")
+    workers_arg(q, "parallel worker processes (default: CPU count; a small sweep runs in this process)")
     q.add_argument("--json", metavar="FILE", help="write the sweep as JSON")
     q.add_argument("--plot", metavar="FILE", help="plot contact-force p2p against speed")
     q.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -267,7 +340,7 @@ def build_parser(commands: dict) -> Parser:
     q.add_argument("--force", action="store_true", help="run again in an --out that holds an earlier report, "
                    "writing over it (refused without)")
     q.add_argument("--quick", action="store_true", help="reduced study: short budgets, coarse grids")
-    workers_arg(q, "parallel worker processes")
+    workers_arg(q, "parallel worker processes (default: CPU count)")
     q.add_argument("--no-progress", action="store_true", help="no progress bars")
 
     q = command("check", "compare a saved result with a reference, metric by metric (regression test)")
@@ -288,7 +361,7 @@ def build_parser(commands: dict) -> Parser:
     dofs_arg(q)
     absorber_args(q)
     q.add_argument("--grounded", action="append", metavar="SHAFT", help="hold a shaft at rest (a stiff drive or "
-                   "brake); may be given more than once")
+                   "brake); may be given more than once (default: none held)")
     q.add_argument("--json", metavar="FILE", help="the modes with their energy shares as JSON")
 
     q = command("campbell", "Campbell diagram at 6 DOF: the modes over speed with their whirl, the mesh-order "
@@ -301,3 +374,32 @@ def build_parser(commands: dict) -> Parser:
 
     command("models", "list the shipped model files")
     return p
+
+
+def _point_design(args):
+    """How the options make ``optimize`` a design at the operating point, or None for a map design."""
+    if args.objective != "point" or args.schedule:
+        return None
+    return "with --objective point" + ("" if "objective" in getattr(args, "given", {}) else " (the default)")
+
+
+def _map_design(args):
+    """How the options make ``optimize`` a map design (or a schedule), or None."""
+    return "with --schedule" if args.schedule else (f"with --objective {args.objective}"
+                                                    if args.objective != "point" else None)
+
+
+def optimize_rules(q):
+    """The options of ``optimize`` that one kind of design takes and another would drop."""
+    for dest in ("speeds", "torques", "weights", "never_worse"):
+        q.no_effect(dest, _point_design, "a point design simulates the operating point alone (--objective map, "
+                    "weighted or minimax designs over --speeds x --torques)")
+    for dest in ("speed", "torque", "combinations", "mesh"):
+        q.no_effect(dest, _map_design, "a map design or a schedule takes its points from --speeds and --torques "
+                    "and designs one configuration (--orders)")
+    q.no_effect("cost", _map_design, "a map design or a schedule minimises the contact-force p2p")
+    schedule = lambda a: "with --schedule" if a.schedule else None  # noqa: E731
+    q.no_effect("objective", lambda a: schedule(a) if a.objective != "point" else None,
+                "a schedule designs each torque level at its own operating point")
+    q.no_effect("never_worse", schedule, "a schedule designs each torque level at its own operating point")
+    q.no_effect("resume", schedule, "a schedule keeps no evaluation log to resume from")

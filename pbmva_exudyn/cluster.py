@@ -263,6 +263,25 @@ def _ignore_interrupts():
     return IgnoreInterrupts()
 
 
+def workers_text(workers) -> str:
+    """What runs a study's tasks, in words: ``"2 worker(s)"`` of a count, ``"a dask cluster of 2 worker(s)"``
+    of a dask executor, the text itself of one stored so.
+
+    Example
+    -------
+    >>> workers_text(2)
+    '2 worker(s)'
+    """
+    if isinstance(workers, str):
+        return workers
+    if isinstance(workers, int):
+        return f"{workers} worker(s)"
+    client = getattr(workers, "_client", None)
+    if client is not None:  # distributed's ClientExecutor
+        return f"a dask cluster of {len(client.scheduler_info()['workers'])} worker(s)"
+    return f"a {type(workers).__name__}"
+
+
 def dask_executor(client):
     """The ``concurrent.futures`` executor of a dask ``client`` that studies take as ``workers``."""
     return client.get_executor(pure=_PURE)

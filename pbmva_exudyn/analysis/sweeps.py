@@ -29,6 +29,7 @@ from ..drivetrain.solve import scenarios
 from ..drivetrain.build.builder import SolverError
 from ..drivetrain.description.components import Drivetrain
 from ..drivetrain.description.model import require_model
+from ..cluster import workers_text
 from ..parallel import map_tasks
 from ..drivetrain.description.settings import RPM, SolverSettings
 
@@ -159,7 +160,7 @@ class Sweep:
         ``i`` and speed ``j``.
     wall_time_s : float
     workers : int or str
-        Worker processes, or the executor's type.
+        Worker processes, or the executor in words (:func:`~pbmva_exudyn.cluster.workers_text`).
     """
 
     speed_fractions: tuple
@@ -286,7 +287,7 @@ def sweep_systems(model, systems: dict, speed_fractions=SWEEP_SPEED_FRACTIONS,
     for (name, i, j), point in zip(keys, done):
         points[name][i][j] = point
     return Sweep(speed_fractions, torque_fractions, op.speed, op.load_torque, points,
-                 time.perf_counter() - started, workers if isinstance(workers, int) else type(workers).__name__)
+                 time.perf_counter() - started, workers if isinstance(workers, int) else workers_text(workers))
 
 
 def _described(systems) -> str:

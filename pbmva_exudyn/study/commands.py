@@ -12,6 +12,7 @@ import math
 from ..drivetrain.description import components as c
 from ..drivetrain.plant.mesh_resolution import resolve_meshes
 from ..analysis.figures import plot_sweep, plot_waterfall
+from ..cluster import workers_text
 from ..files import check_figure_path, write_json
 from ..analysis.runup import REVOLUTIONS_PER_BLOCK, runup_analysis
 from ..drivetrain.description.settings import RPM, SolverSettings
@@ -212,7 +213,7 @@ def sweep_table(data) -> tuple:
     s = data["settings"]
     name, grid = _grid(data)
     title = (f"{data['model']} ({name}): steady-state sweep, {len(grid['speed_rpm']) * len(grid['torque_Nm'])} "
-             f"points in {s['wall_time_s']:.1f} s on {s['workers']} worker(s)")
+             f"points in {s['wall_time_s']:.1f} s on {workers_text(s['workers'])}")
     rows = []
     for torque, points in zip(grid["torque_Nm"], grid["points"]):
         for speed, p in zip(grid["speed_rpm"], points):

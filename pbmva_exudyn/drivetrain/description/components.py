@@ -27,6 +27,7 @@ __all__ = ["Inertia", "Gear", "ShaftSpring", "GearMesh", "DAMPING_BASES", "Speed
            "PlanetaryStage", "Bearing", "Element", "Drivetrain", "DrivetrainError", "RATIO_TOLERANCE"]
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -183,8 +184,8 @@ RATIO_TOLERANCE = 1e-9
 paths of a loop must agree to rounding (ratios of tooth numbers), anything more locks the loop."""
 
 
-_SENSE_WORDS = {1: "the same way as", -1: "against"}
-"""How a shaft's sense of rotation relates to another's, in words."""
+_SENSE_WORDS = {True: "the same way as", False: "against"}
+"""Whether a shaft turns as another (True) or against it, in words."""
 
 
 class DrivetrainError(ValueError):
@@ -336,8 +337,11 @@ class Drivetrain:
 
         A loop closes only if the product of its signed ratios is 1: the sizes of the speed ratios
         agree one way round and the other, and so do the senses of rotation (three external gears in
-        a triangle have ratios that agree and cannot turn).
+        a triangle have ratios that agree and cannot turn). A loop that turns is refused too where a
+        stage's member turning against its sun (a star stage's ring) closes it through meshes: the
+        mesh law and the stage count that shaft's angle in opposite senses.
         """
+        close = functools.partial(math.isclose, rel_tol=RATIO_TOLERANCE)
         ratios, senses, todo = {reference: 1.0}, {reference: 1}, [reference]
         while todo:
             shaft = todo.pop()
@@ -347,20 +351,31 @@ class Drivetrain:
                     ratios[other], senses[other] = speed, turn
                     todo.append(other)
                     continue
+                known = ratios[other]
+                if close(known, speed) and senses[other] == turn:
+                    continue
                 element = self.elements[i]
-                if not math.isclose(ratios[other], speed, rel_tol=RATIO_TOLERANCE):
+                field = _loop_field(element)
+                if not close(abs(known), abs(speed)):
                     raise DrivetrainError(
-                        i, element, _loop_field(element),
+                        i, element, field,
                         f"closes a loop of meshes and shaft springs whose speed ratios disagree: shaft {other!r} "
-                        f"turns at {ratios[other]:.6g} times the speed of {reference!r} one way round and at "
+                        f"turns at {known:.6g} times the speed of {reference!r} one way round and at "
                         f"{speed:.6g} the other (its meshes lock, its springs wind up)")
-                if senses[other] != turn:
+                # the speeds as they turn, each coordinate's ratio in the sense it counts
+                physical, new = senses[other] * known, turn * speed
+                if close(physical, new):
                     raise DrivetrainError(
-                        i, element, _loop_field(element),
-                        f"closes a loop of meshes and shaft springs whose senses of rotation disagree: shaft "
-                        f"{other!r} turns {_SENSE_WORDS[senses[other]]} {reference!r} one way round and "
-                        f"{_SENSE_WORDS[turn]} it the other (an odd number of external meshes round the loop: "
-                        "its gears cannot turn)")
+                        i, element, field,
+                        f"closes a loop that turns, but not in this model: shaft {other!r} turns at {physical:.6g} "
+                        f"times the speed of {reference!r} either way round, yet a planetary stage counts its angle in "
+                        "the sense of the stage axis and the meshes in the opposite one (a mesh takes the angles of "
+                        "its two gears in opposite senses, a stage all its angles in one)")
+                raise DrivetrainError(
+                    i, element, field,
+                    f"closes a loop of meshes and shaft springs whose senses of rotation disagree: shaft {other!r} "
+                    f"turns {_SENSE_WORDS[physical > 0]} {reference!r} one way round and {_SENSE_WORDS[new > 0]} it "
+                    "the other (the product of the signed speed ratios round the loop is -1: its gears cannot turn)")
         return ratios
 
     def __getitem__(self, name: str):

@@ -19,6 +19,7 @@ Example
 
 from __future__ import annotations
 
+import difflib
 import importlib.resources
 import math
 import tomllib
@@ -392,6 +393,14 @@ def load_model(path) -> Model:
         shipped = importlib.resources.files("pbmva_exudyn.models") / f"{path.name}.toml"
         if shipped.is_file():
             return parse_model(shipped.read_text(), f"{path.name}.toml (shipped)")
+    if not path.exists() and path.suffix in ("", ".toml") and path.parent == Path("."):
+        # a bare name: most likely a shipped model's, mistyped
+        names = shipped_models()
+        close = dict.fromkeys(difflib.get_close_matches(path.stem, names, n=3)
+                              + [name for name in names if name.startswith(path.stem)])
+        hint = f"; did you mean {' or '.join(map(repr, close))}?" if close else ""
+        raise ModelFileError(path, "(file)", MISSING, f"no such file, nor a shipped model of this name{hint} "
+                             "(`pbmva models` lists the shipped models)")
     return parse_model(read_text_file(path), str(path))
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...analysis import comparison as cmp
+from ...cluster import workers_text
 from .. import comparison_setup as setup
 from ...analysis import sweeps
 from ...analysis import figures as cplots
@@ -41,7 +42,7 @@ def section_sweep_comparison(ctx):
         f"Nominal scenario (PI-controlled motor, load, whole revolutions after settling) at "
         f"{len(sweep.speed_fractions)} speeds x {len(sweep.torque_fractions)} torques, "
         f"{len(names) * sweep.speed_rpm.size * sweep.torque_Nm.size} runs in {sweep.wall_time_s:.1f} s on "
-        f"{sweep.workers} worker(s). Contact-force p2p [kN] at {torque:.0f} Nm, change against the original in "
+        f"{workers_text(sweep.workers)}. Contact-force p2p [kN] at {torque:.0f} Nm, change against the original in "
         "brackets:")
     rows = []
     for j, rpm in enumerate(sweep.speed_rpm):
