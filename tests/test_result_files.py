@@ -200,3 +200,57 @@ def test_design_table_round_trip_and_headerless_file(tmp_path):
     write_json(tmp_path / "bad.json", [{"amplitudes_Nm": [1.0]}])
     with pytest.raises(ValueError, match="bad.json: orders: missing"):
         load_table(tmp_path / "bad.json")
+
+
+@pytest.fixture(scope="module")
+def two_stage():
+    m = pv.load_model("two_stage_gearbox")
+    return pv.nominal(m.drivetrain, m.operating_point, m.controller)
+
+
+def test_a_compact_npz_keeps_the_metrics_and_both_sides_of_every_jump(two_stage, tmp_path):
+    sizes = {}
+    for keep in ("all", "window", "metrics"):
+        two_stage.save(tmp_path / f"{keep}.npz", keep=keep)
+        sizes[keep] = (tmp_path / f"{keep}.npz").stat().st_size
+    two_stage.save(tmp_path / "header.json")
+    # measured: 1.13 MB in full, 0.33 MB thinned to every 7th sample, 3 kB metrics only
+    assert sizes["window"] < 0.4 * sizes["all"] and sizes["metrics"] < 5_000
+    assert sizes["metrics"] < 2 * (tmp_path / "header.json").stat().st_size
+    thin = pv.Result.load(tmp_path / "window.npz")
+    assert thin.metrics("stage1") == two_stage.metrics("stage1") and thin.mesh_metrics() == two_stage.mesh_metrics()
+    assert thin.time.size < 0.35 * two_stage.time.size and two_stage.plot_every() == 7
+    for p in two_stage.meshes:
+        k, kept = two_stage.in_window(), thin.in_window()
+        full, stored = two_stage.contact_force[p.name][k], thin.contact_force[p.name][kept]
+        # the stored samples hold the sampled extremes and, from the states on both sides of each
+        # stiffness jump, the same forces at the jumps
+        assert np.ptp(stored) == np.ptp(full)
+        np.testing.assert_allclose(np.sort(thin.switch_forces(p.name)), np.sort(two_stage.switch_forces(p.name)),
+                                   rtol=1e-12)
+    with pytest.raises(ValueError, match="metrics.npz: a result file without time histories"):
+        pv.Result.load(tmp_path / "metrics.npz")
+    from pbmva_exudyn.study.check import check_files
+
+    for path in ("window.npz", "metrics.npz"):
+        assert check_files(tmp_path / path, tmp_path / "all.npz", rtol=0.0)[1]
+    with pytest.raises(ValueError, match="keep = 'some': none of all, window, metrics"):
+        two_stage.save(tmp_path / "x.npz", keep="some")
+    with pytest.raises(ValueError, match="every = 0: must be a whole number >= 1"):
+        two_stage.decimated(0)
+
+
+def test_the_plot_of_a_long_window_has_a_zoom_of_a_few_mesh_periods(two_stage, absorbed):
+    from pbmva_exudyn.drivetrain.results.plots import ZOOM_MESH_PERIODS
+
+    fig = two_stage.plot()
+    zoom = fig.axes[1]
+    assert zoom.get_title() == f"Zoom: first {ZOOM_MESH_PERIODS} mesh periods" and len(fig.axes) == 4
+    shown = zoom.get_lines()[0].get_xdata()
+    period_ms = 1e3 / two_stage.mesh_frequency("stage1")
+    assert shown[-1] == pytest.approx(ZOOM_MESH_PERIODS * period_ms, abs=2 * 1e3 * two_stage.settings["step_s"])
+    # a window of 25 mesh periods (one wind-turbine revolution) gets its zoom too; a given axes none
+    assert len(absorbed.plot().axes) == 2
+    from matplotlib.figure import Figure
+
+    assert len(absorbed.plot(ax=Figure().subplots()).axes) == 1

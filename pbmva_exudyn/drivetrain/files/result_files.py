@@ -128,12 +128,14 @@ def result_document(result) -> dict:
         "settings": result.settings, "metrics": mesh_metrics(result),
         "units": {key: UNITS[key.split("/", 1)[0]] for key in arrays},
         "drivetrain": encode_description(dt), "drivetrain_hash": drivetrain_hash(dt), "meshes": meshes,
-        "initial": None if result.initial is None else dataclasses.asdict(result.initial)}))
+        "initial": None if result.initial is None else dataclasses.asdict(result.initial),
+        # a thinned-out result's metrics are those of its full histories (Result.decimated)
+        **({"decimated": True} if getattr(result, "saved_metrics", None) is not None else {})}))
 
 
-def save_result(result, path):
-    """Save a result atomically: an NPZ with the time histories and the header, or, for a path
-    ending in ``.json``, the header alone."""
+def save_result(result, path, arrays: bool = True):
+    """Save a result atomically: an NPZ with the header and the time histories (none if not
+    ``arrays``), or, for a path ending in ``.json``, the header alone."""
     doc = result_document(result)
     if Path(path).suffix.lower() == ".json":
         write_json(path, doc)
@@ -142,7 +144,7 @@ def save_result(result, path):
     def write(tmp):
         # a file object, so that numpy appends no ".npz" to a path that lacks it
         with open(tmp, "wb") as f:
-            np.savez_compressed(f, header=np.array(json.dumps(doc)), **result.arrays())
+            np.savez_compressed(f, header=np.array(json.dumps(doc)), **(result.arrays() if arrays else {}))
     write_atomic(path, write)
 
 
@@ -186,6 +188,9 @@ def load_result(path) -> dict:
         raise ValueError(f"{path}: a result file without time histories: read_result_document reads its metrics")
     doc, arrays = _open_npz(path, arrays=True)
     version, p = parse_document(path, doc, "result")
+    if "time" not in arrays:
+        raise ValueError(f"{path}: a result file without time histories (saved with keep='metrics'): "
+                         "read_result_document reads its metrics")
     with reading(path, "result", version):
         if _canonical_hash(p["drivetrain"]) != p["drivetrain_hash"]:
             raise ValueError("drivetrain_hash: does not match the drivetrain description (edited?)")
@@ -213,4 +218,5 @@ def load_result(path) -> dict:
         initial = p["initial"]
         return dict(scenario=p["scenario"], drivetrain=dt, time=arrays["time"], meshes=meshes, **series,
                     drive_shaft=p["drive_shaft"], window=tuple(p["window_s"]), settings=p["settings"],
-                    initial=None if initial is None else InitialState(**initial))
+                    initial=None if initial is None else InitialState(**initial),
+                    saved_metrics=p["metrics"] if p.get("decimated") else None)

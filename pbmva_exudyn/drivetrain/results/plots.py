@@ -82,8 +82,28 @@ _SIGNALS = {"contact_force": ("Contact force [kN]", 1e-3), "transmitted_torque":
             "transmission_error": ("Transmission error [µm]", 1e6)}
 
 
+ZOOM_MESH_PERIODS = 3
+"""Mesh periods [-] the zoom of :func:`plot_comparison` and :func:`plot_time_series` shows from the start of
+the evaluation window."""
+
+ZOOM_FROM = 12
+"""Mesh periods [-] in a window above which :func:`plot_time_series` adds its zoom."""
+
+
+def _zoomed(result, mesh: str | None = None) -> float | None:
+    """Length of the zoom of a nominal run's window [s], :data:`ZOOM_MESH_PERIODS` mesh periods, or
+    None when the window holds fewer than :data:`ZOOM_FROM` of them (the plot shows the periods)."""
+    if result.scenario != "nominal":
+        return None
+    period = 1.0 / abs(result.mesh_frequency(mesh))
+    return ZOOM_MESH_PERIODS * period if result.window[1] - result.window[0] > ZOOM_FROM * period else None
+
+
 def plot_time_series(result, path=None, ax=None, signal="contact_force", label=None, mesh=None):
-    """A mesh signal over time; run-ups get a second axis with the drive speed [rpm].
+    """A mesh signal over time; run-ups get a second axis with the drive speed [rpm]. A nominal run
+    whose window holds more than :data:`ZOOM_FROM` mesh periods (a long window drawn whole is a
+    block of ink) gets a zoom panel beside it on the first :data:`ZOOM_MESH_PERIODS` of them,
+    unless ``ax`` is given.
 
     Parameters
     ----------
@@ -102,10 +122,23 @@ def plot_time_series(result, path=None, ax=None, signal="contact_force", label=N
     -------
     matplotlib.figure.Figure
     """
+    zoom = _zoomed(result, mesh) if ax is None else None
+    if zoom is None:
+        fig, ax = _figure(ax)
+        _draw_series(result, ax, signal, label, mesh)
+    else:
+        fig, (ax, inset) = _pyplot().subplots(1, 2, figsize=(11, 4.5), layout="constrained", width_ratios=(3, 1))
+        _draw_series(result, ax, signal, label, mesh, inset, zoom)
+    if path:
+        save_figure(fig, path)
+    return fig
+
+
+def _draw_series(result, ax, signal, label, mesh, inset=None, zoom=None):
+    """Draw a signal into ``ax`` (and its first ``zoom`` seconds of the window into ``inset``)."""
     ylabel, scale = _SIGNALS[signal]
     mesh = mesh or result.mesh.name
     values = getattr(result, signal)[mesh]
-    fig, ax = _figure(ax)
     ax.plot(result.time, values * scale, lw=0.5, label=label or f"{signal.replace('_', ' ')} of mesh {mesh}")
     ax.set_xlabel("Time [s]")
     ax.set_ylabel(ylabel)
@@ -121,36 +154,35 @@ def plot_time_series(result, path=None, ax=None, signal="contact_force", label=N
         t0, t1 = result.window
         span = ax.axvspan(t0, t1, color="tab:green", alpha=0.08, label=f"evaluation window {t0:.3f}-{t1:.3f} s")
         handles = ([*handles[0], span], [*handles[1], span.get_label()])
+    if inset is not None:
+        t0 = result.window[0]
+        k = (result.time >= t0) & (result.time <= t0 + zoom)
+        inset.plot(1e3 * (result.time[k] - t0), values[k] * scale, lw=1.0, marker=".", ms=2)
+        inset.set(xlabel="Time in the window [ms]", title=f"Zoom: first {ZOOM_MESH_PERIODS} mesh periods")
+        inset.grid(True, alpha=0.3)
+        ax.axvspan(t0, t0 + zoom, color="0.8", zorder=0.5)
     # above the axes: a run-up's signal and speed leave no corner free
     legend = ax.legend(*handles, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=len(handles[0]), frameon=False,
                        fontsize="small")
     # the signal's hairline would hardly show in the legend
     legend.legend_handles[0].set_linewidth(1.5)
-    if path:
-        save_figure(fig, path)
-    return fig
 
 
 def plot_meshes(result, path=None, signal="contact_force"):
-    """:func:`plot_time_series` of every mesh of a result, a panel each, sharing the time axis."""
-    fig, axes = _pyplot().subplots(len(result.meshes), 1, figsize=(8, 2.6 * len(result.meshes) + 1.0),
-                                   layout="constrained", sharex=True, squeeze=False)
-    for ax, p in zip(axes[:, 0], result.meshes):
-        plot_time_series(result, ax=ax, signal=signal, mesh=p.name)
+    """:func:`plot_time_series` of every mesh of a result, a panel each, sharing the time axis (and
+    a zoom panel beside each when the window is long)."""
+    long = all(_zoomed(result, p.name) for p in result.meshes)
+    fig, axes = _pyplot().subplots(len(result.meshes), 2 if long else 1,
+                                   figsize=(11 if long else 8, 2.6 * len(result.meshes) + 1.0),
+                                   layout="constrained", squeeze=False, **({"width_ratios": (3, 1)} if long else {}))
+    # the time axes shared, each zoom on its own mesh's periods
+    for ax in axes[1:, 0]:
+        ax.sharex(axes[0, 0])
+    for row, p in zip(axes, result.meshes):
+        _draw_series(result, row[0], signal, None, p.name, *((row[1], _zoomed(result, p.name)) if long else ()))
     if path:
         save_figure(fig, path)
     return fig
-
-
-ZOOM_MESH_PERIODS = 3
-"""Mesh periods [-] the zoom of :func:`plot_comparison` shows from the start of the evaluation window."""
-
-
-def _mesh_frequency(result) -> float:
-    """Mean first mesh-order frequency of a result in its evaluation window [Hz]."""
-    k = result.in_window()
-    shaft = result.order_shaft()
-    return result.default_orders()[0] * float(np.mean(result.speeds[shaft][k])) / (2 * math.pi)
 
 
 def plot_comparison(results: dict, path=None, window_only=True, title=""):
@@ -176,7 +208,7 @@ def plot_comparison(results: dict, path=None, window_only=True, title=""):
                                    width_ratios=(3, 1))
     first = next(iter(results.values()))
     t0, t1 = first.window
-    zoom = ZOOM_MESH_PERIODS / _mesh_frequency(first)
+    zoom = ZOOM_MESH_PERIODS / first.mesh_frequency()
     offset = t0 if window_only else 0.0
     for name, r in results.items():
         k = r.in_window() if window_only else slice(None)

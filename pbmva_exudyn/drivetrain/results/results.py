@@ -12,6 +12,7 @@ Example
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass, field
 
@@ -63,6 +64,16 @@ revolutions; they are whole on shaft 'c1' (a, b): see --order-shaft"
     return line
 
 
+STORED = ("all", "window", "metrics")
+"""What :meth:`Result.save` can keep in an NPZ."""
+
+SAMPLES_PER_MESH_PERIOD = 24
+"""Samples [-] that a thinned-out result keeps in a period of its fastest mesh: a smooth curve in a plot."""
+
+SIDE_SAMPLES = 3
+"""Samples [-] kept on each side of a stiffness jump, a loss of contact or an extremum."""
+
+
 @dataclass
 class Result:
     """Time histories of one scenario run.
@@ -99,6 +110,10 @@ class Result:
     bearing_force : dict
         Per bearing and magnetic-spring coupling, the force histories on the housing (the 6-DOF
         level, see :mod:`~pbmva_exudyn.drivetrain.results.bearing_results`); empty at the torsional level.
+    saved_metrics : dict, optional
+        Mesh name -> :meth:`metrics`, of a result whose histories were thinned out
+        (:meth:`decimated`): its metrics are those of the full histories, kept, since its
+        samples are no longer evenly spaced for the order analysis and the parabola vertices.
     """
 
     scenario: str
@@ -118,6 +133,7 @@ class Result:
     settings: dict = field(default_factory=dict)
     initial: object = None
     bearing_force: dict = field(default_factory=dict)
+    saved_metrics: dict | None = None
 
     @classmethod
     def from_raw(cls, raw, system, scenario, drive_shaft, window, settings) -> Result:
@@ -200,8 +216,11 @@ class Result:
         return order_amplitudes(self.time[k], np.asarray(signal)[k], self.angles[shaft][k], orders)
 
     def metrics(self, mesh: str | None = None, orders=None) -> dict:
-        """Window metrics of the contact force and transmitted torque (JSON-ready, SI units)."""
+        """Window metrics of the contact force and transmitted torque (JSON-ready, SI units); of a
+        decimated result (:meth:`decimated`) those of its full histories."""
         name = mesh or self.mesh.name
+        if self.saved_metrics is not None and orders is None:
+            return dict(self.saved_metrics[name])
         k = self.in_window()
         f, tq = self.contact_force[name][k], self.transmitted_torque[name][k]
         p = next(m for m in self.meshes if m.name == name)
@@ -260,6 +279,65 @@ class Result:
         p = next(m for m in self.meshes if m.name == (mesh or self.mesh.name))
         first = p.cycles_per_revolution(resolve(self.drivetrain).speed_ratios(self.order_shaft()))
         return [round(first * k, 9) for k in (1, 2, 3)]
+
+    def essential_samples(self, every: int) -> np.ndarray:
+        """Mask of the samples a thinned-out copy keeps: every ``every``-th of the analysed window
+        (:meth:`_analysis_samples`) and its last, and, of every mesh, each sample near a stiffness
+        jump or a loss of contact (both sides of the jump, with the three samples before the ramp
+        that :meth:`switch_forces` extrapolates from) and the largest and smallest contact force
+        with their neighbours, so that the kept samples hold the sampled extremes of the window."""
+        k = self._analysis_samples()
+        index = np.flatnonzero(k)
+        keep = np.zeros(self.time.size, dtype=bool)
+        keep[index[::every]] = True
+        keep[index[-1]] = True
+        for p in self.meshes:
+            f = self.contact_force[p.name][k]
+            rough = ~self._smooth(p, k, f)
+            extremum = np.zeros_like(rough)
+            extremum[[np.argmax(f), np.argmin(f)]] = True
+            near = np.convolve((rough | extremum).astype(float), np.ones(2 * SIDE_SAMPLES + 1), "same") > 0
+            keep[index[near]] = True
+        return keep
+
+    def decimated(self, every: int) -> Result:
+        """A copy with the samples of :meth:`essential_samples` only and this result's metrics kept
+        (:attr:`saved_metrics`): what ``save(path, keep="window")`` writes.
+
+        Parameters
+        ----------
+        every : int
+            Keep every ``every``-th sample of the window besides the essential ones [-], >= 1.
+        """
+        if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+            raise ValueError(f"every = {every!r}: must be a whole number >= 1")
+        keep = self.essential_samples(int(every))
+
+        def cut(histories):
+            return {name: np.broadcast_to(v, self.time.shape)[keep] for name, v in histories.items()}
+
+        return dataclasses.replace(
+            self, time=self.time[keep], angles=cut(self.angles), speeds=cut(self.speeds),
+            contact_force=cut(self.contact_force), transmission_error=cut(self.transmission_error),
+            transmitted_torque=cut(self.transmitted_torque), drive_torque=cut(self.drive_torque),
+            load_torque=cut(self.load_torque), absorber_torque=cut(self.absorber_torque),
+            bearing_force={name: cut(parts) for name, parts in self.bearing_force.items()},
+            saved_metrics=self.mesh_metrics())
+
+    def plot_every(self) -> int:
+        """The thinning of ``save(path, keep="window")`` by default: every n-th sample such that
+        at least :data:`SAMPLES_PER_MESH_PERIOD` remain in a period of the fastest mesh [-]."""
+        k = self._analysis_samples()
+        step = float(np.mean(np.diff(self.time[k]))) if k.sum() > 1 else 0.0
+        fastest = max(abs(self.mesh_frequency(p.name)) for p in self.meshes) if self.scenario == "nominal" else 0.0
+        if not (step > 0 and fastest > 0):
+            return 1
+        return max(1, int(1.0 / (fastest * step * SAMPLES_PER_MESH_PERIOD)))
+
+    def mesh_frequency(self, mesh: str | None = None) -> float:
+        """Mean first mesh-order frequency of a mesh (default the first) in the evaluation window [Hz]."""
+        k = self.in_window()
+        return self.default_orders(mesh)[0] * float(np.mean(self.speeds[self.order_shaft()][k])) / (2 * np.pi)
 
     def mesh_metrics(self) -> dict:
         """:meth:`metrics` of every mesh, by name."""
@@ -331,31 +409,47 @@ class Result:
         """:meth:`summary` to JSON (atomic write)."""
         write_json(path, self.summary())
 
-    def save(self, path):
+    def save(self, path, keep: str = "all", every: int | None = None):
         """Save the result to reload it (atomic write; no pickle): see
-        :mod:`~pbmva_exudyn.drivetrain.files.result_files`.
+        :mod:`~pbmva_exudyn.drivetrain.files.result_files` and ``docs/result_files.md``.
 
         Parameters
         ----------
         path : str or Path
-            An NPZ of every time history (:meth:`arrays`, units in the header) with a JSON header:
-            scenario, window, settings, the metrics of every mesh, the drivetrain description and
-            its hash, the resolved meshes' ramp widths, versions. A path ending in ``.json``
-            writes the header alone (what :func:`~pbmva_exudyn.testing.assert_matches` compares).
+            An NPZ with a JSON header (scenario, window, settings, the metrics of every mesh, the
+            drivetrain description and its hash, the resolved meshes' ramp widths, versions). A
+            path ending in ``.json`` writes the header alone, a few kB: the regression format,
+            what ``pbmva check`` and :func:`~pbmva_exudyn.testing.assert_matches` compare.
+        keep : {"all", "window", "metrics"}
+            What the NPZ holds besides the header: every time history (``"all"``); the analysed
+            window thinned out by :meth:`decimated` (``"window"``: every ``every``-th sample,
+            both sides of every stiffness jump and every extremum, the metrics kept); or none
+            (``"metrics"``).
+        every : int, optional
+            The thinning of ``keep="window"``, default :meth:`plot_every`.
 
         Example
         -------
-        >>> import tempfile
+        >>> import os, tempfile
         >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
         >>> from pbmva_exudyn.drivetrain.solve.scenarios import nominal
         >>> m = load_model("wind_turbine")
         >>> r = nominal(m.drivetrain, m.operating_point, m.controller)
-        >>> path = tempfile.mkdtemp() + "/nominal.npz"
-        >>> r.save(path)
-        >>> Result.load(path).metrics() == r.metrics()
+        >>> folder = tempfile.mkdtemp()
+        >>> for keep in ("all", "window", "metrics"):
+        ...     r.save(f"{folder}/{keep}.npz", keep=keep)
+        >>> Result.load(f"{folder}/all.npz").metrics() == r.metrics() == Result.load(f"{folder}/window.npz").metrics()
+        True
+        >>> size = {keep: os.path.getsize(f"{folder}/{keep}.npz") for keep in ("all", "window", "metrics")}
+        >>> size["metrics"] < size["window"] < size["all"]
         True
         """
-        save_result(self, path)
+        if keep not in STORED:
+            raise ValueError(f"keep = {keep!r}: none of {', '.join(STORED)}")
+        if keep == "window":
+            save_result(self.decimated(self.plot_every() if every is None else every), path)
+        else:
+            save_result(self, path, arrays=keep == "all")
 
     @classmethod
     def load(cls, path) -> Result:
