@@ -33,8 +33,9 @@ from .settings import AbsorberSettings, ControllerSettings, OperatingPoint, Runu
 
 __all__ = ["Model", "require_model"]
 
-_SETTINGS = {"operating_point": OperatingPoint, "controller": ControllerSettings, "runup": RunupSettings,
-             "absorber": AbsorberSettings}
+# field -> its type, in the order checked: the default absorber needs the operating point
+_KINDS = {"drivetrain": Drivetrain, "operating_point": OperatingPoint, "controller": ControllerSettings,
+          "runup": RunupSettings, "absorber": AbsorberSettings}
 
 
 @dataclass(frozen=True)
@@ -92,12 +93,12 @@ class Model:
     bodies: str = "linear"
 
     def __post_init__(self):
-        if not isinstance(self.drivetrain, Drivetrain):
-            raise TypeError(f"Model(drivetrain=...) takes a pv.Drivetrain, got {_kind(self.drivetrain)}")
-        if self.absorber is None:
-            object.__setattr__(self, "absorber", AbsorberSettings(_shaft_name(self.operating_point)))
-        for field, kind in _SETTINGS.items():
+        for field, kind in _KINDS.items():
             value = getattr(self, field)
+            if field == "absorber" and value is None:
+                # as a model file without [absorber]: on the drive shaft
+                value = AbsorberSettings(self.operating_point.drive_shaft)
+                object.__setattr__(self, field, value)
             if not isinstance(value, kind):
                 raise TypeError(f"Model({field}=...) takes a pv.{kind.__name__}, got {_kind(value)}")
         if self.tmd is not None and not isinstance(self.tmd, TmdSettings):
@@ -126,13 +127,6 @@ def _kind(value) -> str:
         return "None"
     name = type(value).__name__
     return f"{'an' if name[0] in 'AEIOU' else 'a'} {name}"
-
-
-def _shaft_name(operating_point):
-    # the default absorber needs the drive shaft: say what is wrong before the type check does
-    if not isinstance(operating_point, OperatingPoint):
-        raise TypeError(f"Model(operating_point=...) takes a pv.OperatingPoint, got {_kind(operating_point)}")
-    return operating_point.drive_shaft
 
 
 def require_model(model, caller: str) -> Model:
