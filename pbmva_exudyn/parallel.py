@@ -120,7 +120,10 @@ def _unguarded_main_line():
 
 
 def _is_main_test(test) -> bool:
-    """Whether an ``if`` test is ``__name__ == "__main__"`` (either way round)."""
+    """Whether an ``if`` test holds only where ``__name__ == "__main__"`` (either way round, or as one
+    operand of an ``and``): a worker, which runs the top level as ``__mp_main__``, skips its block."""
+    if isinstance(test, ast.BoolOp) and isinstance(test.op, ast.And):
+        return any(_is_main_test(value) for value in test.values)
     if not (isinstance(test, ast.Compare) and len(test.ops) == 1 and isinstance(test.ops[0], ast.Eq)):
         return False
     sides = {ast.dump(test.left), ast.dump(test.comparators[0])}
