@@ -141,3 +141,21 @@ def test_a_rigid_mesh_whose_geometry_misses_the_base_radius_says_so():
                                          r"lever of 0\.05 m, the mesh's is 0\.0939\d* m"):
         items.add_rigid_body_gear_mesh(mbs, a, b, mesh, [0.05, 0.0, 0.0], [0.0, 1.0, 0.0])
     assert math.isfinite(mesh.k_ave)
+
+
+@pytest.mark.parametrize("bearings", [
+    [(0.0, 8.2e8, 1.3e8, 1.7e5, 4.2e4, 453.0, 34.3), (0.3, 4.65e8, 6.7e7, 1.7e5, 4.2e4, 453.0, 34.3)],
+    [(0.1, 5e8, 1e8, 2e5, 4e4, 400.0, 30.0)],
+    [(-0.2, 5e8, 0.0, 0.0, 0.0, 0.0, 0.0), (0.2, 5e8, 1e8, 0.0, 0.0, 0.0, 0.0)],
+])
+def test_shaft_bearings_keep_the_summed_stiffness_and_damping(bearings):
+    """The fewest connectors of add_shaft_bearings have the bearings' 5x5 stiffness and damping exactly."""
+    from pbmva_exudyn.drivetrain.description.bearings import point_matrix
+    from pbmva_exudyn.exudyn_items.bearings import support_points
+
+    points = support_points(bearings)
+    for columns, part in (((1, 2, 3), 1), ((4, 5, 6), 2)):
+        wanted = sum(point_matrix(b[0], *(b[i] for i in columns)) for b in bearings)
+        got = sum(point_matrix(p[0], p[part][0], p[part][2], 0.0) for p in points)
+        assert np.allclose(got, wanted, rtol=1e-12, atol=1e-9 * np.max(np.abs(wanted)) + 1e-12)
+    assert len(points) <= 4

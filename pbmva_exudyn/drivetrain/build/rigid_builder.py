@@ -33,7 +33,7 @@ import dataclasses
 import numpy as np
 
 from ..description import components as c
-from ...exudyn_items.bearings import add_bearing
+from ...exudyn_items.bearings import add_shaft_bearings
 from ...exudyn_items.magnetic_spring import add_magnetic_spring
 from ...exudyn_items.mesh import add_rigid_body_gear_mesh
 from ...gears import geometry
@@ -241,8 +241,8 @@ class RigidBodySystem(SixDofSystem):
         node = mbs.AddNode(ei.NodeRigidBodyRxyz(referenceCoordinates=list(reference),
                                                 initialCoordinates=[*q[:3], *tilts, angle],
                                                 initialVelocities=[0.0] * 5 + [speed]))
-        body = mbs.AddObject(ei.ObjectRigidBody(nodeNumber=node, physicsMass=mass,
-                                                physicsInertia=[transverse, transverse, polar, 0.0, 0.0, 0.0],
+        body = mbs.AddObject(ei.ObjectRigidBody(nodeNumber=node, mass=mass,
+                                                inertia=[transverse, transverse, polar, 0.0, 0.0, 0.0],
                                                 visualization=ei.VObjectRigidBody(show=False)))
         if inertia > polar:
             # the rest of the shaft's spin inertia, on the spin alone
@@ -264,12 +264,15 @@ class RigidBodySystem(SixDofSystem):
         return self.lateral.mass[part, part]
 
     def _add_structure(self):
-        for b in self.drivetrain.of_type(c.Bearing):
-            if b.shaft in self.bodies:
-                sign = self.lateral.spin_signs[b.shaft]
-                add_bearing(self.mbs, self.body_markers[b.shaft], sign * (b.position - self.lateral.origins[b.shaft]),
-                            b.radial_stiffness, b.axial_stiffness, b.tilting_stiffness, b.radial_damping,
-                            b.axial_damping, b.tilting_damping)
+        # all bearings of a shaft as the fewest point spring-dampers with their summed stiffness and damping
+        # (two on the wind-turbine shafts instead of four a bearing: each costs about 1.3 us a step)
+        for shaft, body in self.body_markers.items():
+            sign = self.lateral.spin_signs[shaft]
+            bearings = [(sign * (b.position - self.lateral.origins[shaft]), b.radial_stiffness, b.axial_stiffness,
+                         b.tilting_stiffness, b.radial_damping, b.axial_damping, b.tilting_damping)
+                        for b in self.drivetrain.of_type(c.Bearing) if b.shaft == shaft]
+            if bearings:
+                add_shaft_bearings(self.mbs, body, bearings)
         self.meshes = [lateral_mesh(p) for p in self.meshes]
 
     def _add_mesh(self, p):
