@@ -208,3 +208,22 @@ def test_a_design_study_of_a_python_model_writes_a_design_that_reproduces(page, 
     assert rows[0]["cost_N"] == pytest.approx(p2p["contact_force_p2p_N"], rel=0.005)
     assert rows[0]["reduction_percent"] > 50.0
     assert (tmp_path / "validation_resonance.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("script, refused", [
+    ('if __name__ == "__main__":\n    check_main_guard(2)\n', False),
+    ('def main():\n    check_main_guard(2)\n\n\nif "__main__" == __name__ and len(sys.argv) > 0:\n    main()\n', False),
+    ('if len(sys.argv) > 5:\n    pass\nelif __name__ == "__main__":\n    check_main_guard(2)\n', False),
+    ("check_main_guard(1)\n", False),
+    ('if __name__ == "__main__" or len(sys.argv) > 0:\n    check_main_guard(2)\n', True),
+    ('try:\n    if __name__ == "__main__":\n        check_main_guard(2)\nexcept ValueError:\n    pass\n', False),
+    ("try:\n    check_main_guard(2)\nfinally:\n    pass\n", True),
+    ("def main():\n    check_main_guard(3)\n\n\nmain()\n", True)],
+    ids=["guard", "guard-and", "elif-guard", "one-worker", "guard-or", "guard-in-try", "try", "unguarded-main"])
+def test_which_scripts_the_main_guard_check_refuses(tmp_path, script, refused):
+    """The guard check alone (it imports no exudyn): a worker skips exactly the blocks of a true guard."""
+    path = tmp_path / "script.py"
+    path.write_text("import sys\n\nfrom pbmva_exudyn.parallel import check_main_guard\n\n" + script)
+    done = subprocess.run([sys.executable, str(path)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == (1 if refused else 0), done.stderr
+    assert ("if __name__" in done.stderr) == refused
