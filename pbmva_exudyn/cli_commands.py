@@ -373,6 +373,11 @@ def cmd_modes(args):
     if args.json:
         write_json(args.json, {"model": model.name, **data, **({"dofs": 6} if dofs == 6 else {})})
         _wrote(args.json)
+    if args.plot:
+        from .drivetrain.results.plots import plot_mode_shares
+
+        plot_mode_shares(table, args.plot)
+        _wrote(*([args.plot] if Path(args.plot).suffix else [f"{args.plot}.png", f"{args.plot}.svg"]))
     return 0
 
 

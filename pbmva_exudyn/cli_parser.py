@@ -363,6 +363,8 @@ def build_parser(commands: dict) -> Parser:
     q.add_argument("--grounded", action="append", metavar="SHAFT", help="hold a shaft at rest (a stiff drive or "
                    "brake); may be given more than once (default: none held)")
     q.add_argument("--json", metavar="FILE", help="the modes with their energy shares as JSON")
+    q.add_argument("--plot", metavar="FILE", help="the energy shares per shaft and element of every mode (.png, "
+                   ".svg, or no suffix for both)")
 
     q = command("campbell", "Campbell diagram at 6 DOF: the modes over speed with their whirl, the mesh-order "
                 "lines and their crossings")

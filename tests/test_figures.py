@@ -291,3 +291,25 @@ def test_nrel_figure_has_every_mesh_and_marks_the_resolved_orders(monkeypatch, t
     assert len(forces.patches) == 2 * 13 and [t.get_text() for t in forces.get_xticklabels()] == names
     assert [t.get_text() for t in orders.texts] == ["93.0 kN"]
     assert "not resolved in 2 revolutions" in [t.get_text() for t in orders.get_legend().get_texts()]
+
+
+def test_modes_plot_shows_every_modes_energy_shares(tmp_path, capsys):
+    from pbmva_exudyn.cli import main
+    from pbmva_exudyn.drivetrain.plant.mode_table import mode_table
+
+    assert main(["modes", "nrel_5mw_gearbox", "--plot", str(tmp_path / "modes.png")]) == 0
+    assert (tmp_path / "modes.png").stat().st_size > 20_000
+    capsys.readouterr()
+    table = mode_table(load_model("nrel_5mw_gearbox").drivetrain)
+    fig = plots.plot_mode_shares(table)
+    kinetic, strain = fig.axes[:2]
+    shares = kinetic.get_images()[0].get_array()
+    # a mode's kinetic energy is all in its coordinates, its strain energy all in its elements
+    np.testing.assert_allclose(shares.sum(axis=1), 100.0, rtol=1e-9)
+    np.testing.assert_allclose(strain.get_images()[0].get_array()[1:].sum(axis=1), 100.0, rtol=1e-9)
+    assert len(kinetic.get_yticklabels()) == len(table.modes) == 14
+    # the double planet modes of stage 1 (551 Hz) live on its planets and its planet meshes
+    row = next(i for i, m in enumerate(table.modes) if abs(m.natural_frequency - 551) < 1)
+    columns = [t.get_text() for t in kinetic.get_xticklabels()]
+    planets = [columns.index(f"stage1.planet{n}") for n in (1, 2, 3)]
+    assert shares[row, planets].sum() > 95

@@ -237,3 +237,72 @@ def plot_comparison(results: dict, path=None, window_only=True, title=""):
     if path:
         save_figure(fig, path)
     return fig
+
+
+MODE_SHARE_SHOWN = 0.01
+"""A shaft or element appears in :func:`plot_mode_shares` when it has at least this share of some
+mode's energy [-]; the cells print shares from 5 %."""
+
+
+def plot_mode_shares(table, path=None, title: str = ""):
+    """Where each linear mode lives: per mode (a row, with its natural frequency), each shaft's
+    share of its kinetic energy and each mesh's and shaft spring's share of its strain energy [%],
+    as two coloured tables side by side (ROSS and openTorsion draw mode shapes; with planets, 6-DOF
+    coordinates and many stages the energy shares say more per line).
+
+    Parameters
+    ----------
+    table : ModeTable
+        Of :func:`~pbmva_exudyn.drivetrain.plant.mode_table.mode_table` (or the 6-DOF table).
+    path : str or Path, optional
+        File to write: .png or .svg, both without a suffix.
+    title : str
+        Figure title (default the drivetrain's name and the held shafts).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+    >>> from pbmva_exudyn.drivetrain.plant.mode_table import mode_table
+    >>> fig = plot_mode_shares(mode_table(load_model("two_stage_gearbox").drivetrain))
+    >>> [t.get_text() for t in fig.axes[0].get_yticklabels()][:2]
+    ['1: 0 Hz (rigid)', '2: 140.4 Hz']
+    """
+    from matplotlib.figure import Figure
+
+    from ...files import check_figure_path
+
+    check_figure_path(path)
+    modes = table.modes
+    parts = []
+    for kind, label in (("kinetic_shares", "kinetic energy [%] by coordinate"),
+                        ("strain_shares", "strain energy [%] by element")):
+        names = list(dict.fromkeys(n for m in modes for n in getattr(m, kind)))
+        names = [n for n in names if max(getattr(m, kind).get(n, 0.0) for m in modes) >= MODE_SHARE_SHOWN]
+        shares = np.array([[getattr(m, kind).get(n, 0.0) for n in names] for m in modes]).reshape(len(modes), -1)
+        parts.append((names, shares, label))
+    cell = 0.42  # [in]
+    widths = [max(2.0, cell * len(names)) for names, _, _ in parts]
+    fig = Figure(figsize=(sum(widths) + 3.0, cell * len(modes) + 2.6), layout="constrained")
+    axes = fig.subplots(1, 2, sharey=True, width_ratios=widths)
+    for ax, (names, shares, label) in zip(axes, parts):
+        image = ax.imshow(100 * shares, cmap="Blues", vmin=0.0, vmax=100.0, aspect="auto")
+        for (i, j), v in np.ndenumerate(shares):
+            if v >= 0.05:
+                ax.text(j, i, f"{100 * v:.0f}", ha="center", va="center", fontsize="small",
+                        color="white" if v > 0.6 else "black")
+        ax.set_xticks(range(len(names)), names, rotation=60, ha="right", fontsize="small")
+        ax.set_title(label)
+    axes[0].set_yticks(range(len(modes)), [f"{i}: {m.natural_frequency:.4g} Hz" + (" (rigid)" if not m.strain_shares
+                                                                                    else "")
+                                          for i, m in enumerate(modes, 1)])
+    axes[0].set_ylabel("mode: natural frequency")
+    fig.colorbar(image, ax=axes, label="share of the mode's energy [%]", shrink=0.8)
+    held = f", {', '.join(table.grounded)} held" if table.grounded else ""
+    fig.suptitle(title or f"{table.drivetrain}: {len(modes)} modes{held}, where each one lives")
+    if path:
+        save_figure(fig, path, (".png", ".svg"))
+    return fig
