@@ -64,7 +64,8 @@ def test_a_drivetrain_where_a_model_belongs_says_what_to_pass(model, call, tmp_p
 
 
 def test_model_fields_of_the_wrong_kind_are_named(model):
-    with pytest.raises(TypeError, match=r"Model\(operating_point=\.\.\.\) takes a pv\.OperatingPoint, got a Drivetrain"):
+    with pytest.raises(TypeError, match=r"Model\(operating_point=\.\.\.\) takes a pv\.OperatingPoint, "
+                                        r"got a Drivetrain"):
         pv.Model(model.drivetrain, model.drivetrain)
     with pytest.raises(TypeError, match=r"Model\(controller=\.\.\.\) takes a pv\.ControllerSettings, got an Absorber"):
         pv.Model(model.drivetrain, OPERATING_POINT, pv.AbsorberSettings("middle"))
