@@ -1,6 +1,5 @@
 """Damping models of the drivetrain, the damping sensitivity of a design and designs robust to the damping."""
 
-import dataclasses
 import math
 
 import pytest

@@ -40,7 +40,8 @@ def test_identification_recovers_0_35_within_5_percent_from_a_curve_with_3_perce
     assert fit["damping_ratio"] == pytest.approx(0.35, rel=0.05)
     # the linearised uncertainty is of the size of the noise's effect, and holds the true value
     assert 0.0005 < fit["damping_ratio_std"] < 0.02
-    assert fit["interval_95"][0] - 2 * fit["damping_ratio_std"] < 0.35 < fit["interval_95"][1] + 2 * fit["damping_ratio_std"]
+    low, high = fit["interval_95"]
+    assert low - 2 * fit["damping_ratio_std"] < 0.35 < high + 2 * fit["damping_ratio_std"]
     assert fit["rms_log_residual"] == pytest.approx(0.03, rel=0.3)
     assert fit["runups"] <= 20
 

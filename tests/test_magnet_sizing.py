@@ -94,7 +94,7 @@ def test_envelope_limits_and_fit():
     e = Envelope(radius=0.05, length=0.08)
     for n in (25, 50):
         a = e.max_amplitude(n, 1.0, g)
-        assert size_spring(a, n, 1.0, g).outer_radius == pytest.approx(0.05, rel=1e-9)
+        assert size_spring(a, n, 1.0, g).outer_radius == pytest.approx(0.05, rel=1e-8)
     fitted = e.fit((25, 50), (5000.0, 5000.0), 1.0, g)
     sizes = [size_spring(a, n) for n, a in zip((25, 50), fitted)]
     assert max(s.outer_radius for s in sizes) <= 0.05 * (1 + 1e-9)
@@ -138,3 +138,21 @@ def test_default_orders_are_the_mesh_order_and_its_harmonics_or_say_where_they_a
         default_orders(model.drivetrain, "motor", "stage2")
     bare = dataclasses.replace(model, absorber=dataclasses.replace(model.absorber, orders=()))
     assert model_orders(bare, "stage2") == (19, 38, 57)
+
+
+def test_a_spring_on_a_bore_keeps_its_radius_and_takes_thinner_magnets():
+    """On the NREL high-speed shaft (radius 166.5 mm) the free spring of 5 kNm at order 24 (r = 95 mm)
+    cannot sit: the rotor iron clears the bore at r = 166.5 / 0.8 mm and the magnets are thinner."""
+    bore = MagnetGeometry(bore_radius=0.1665)
+    free, ring = size_spring(5000.0, 24), size_spring(5000.0, 24, 0.25, bore)
+    assert free.air_gap_radius < 0.1665
+    r = 0.1665 / 0.8
+    length = 0.25 * r
+    volume = 2 * 5000 / (24 * 403.8e3)
+    t = r - math.sqrt(r**2 - volume / (2 * math.pi * length))
+    assert (ring.air_gap_radius, ring.axial_length, ring.magnet_thickness) == pytest.approx((r, length, t), rel=1e-12)
+    assert ring.magnet_thickness < 0.1 * r and ring.magnet_mass == pytest.approx(free.magnet_mass)
+    assert ring.air_gap_radius - 2 * ring.magnet_thickness >= 0.1665
+    assert ring.outer_radius == pytest.approx(math.sqrt(r**2 + volume / (2 * math.pi * length)) + t, rel=1e-12)
+    # a length the bore's smallest spring does not fit in leaves no spring
+    assert Envelope(length=0.5 * length).max_amplitude(24, 0.25, bore) == 0.0

@@ -132,7 +132,8 @@ def mesh_orders(plant, shaft: str) -> dict:
     Example
     -------
     >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
-    >>> {k: round(v, 3) for k, v in mesh_orders(load_model("models/two_stage_gearbox.toml").drivetrain, "motor").items()}
+    >>> orders = mesh_orders(load_model("models/two_stage_gearbox.toml").drivetrain, "motor")
+    >>> {k: round(v, 3) for k, v in orders.items()}
     {'stage1': 21.0, 'stage2': 6.333}
     """
     ratios = plant.speed_ratios(shaft)
@@ -185,8 +186,10 @@ def order_warnings(plant, shaft: str, orders) -> list:
     Example
     -------
     >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
-    >>> order_warnings(load_model("models/two_stage_gearbox.toml").drivetrain, "middle", [17, 19])
-    ["order 17 reaches no mesh of 'two_stage_gearbox' on shaft 'middle' (mesh orders there: stage1 63, stage2 19): its spring can only add vibration"]
+    >>> print(*order_warnings(load_model("models/two_stage_gearbox.toml").drivetrain, "middle", [17, 19]))
+    ... # doctest: +NORMALIZE_WHITESPACE
+    order 17 reaches no mesh of 'two_stage_gearbox' on shaft 'middle' (mesh orders there: stage1 63, stage2 19):
+    its spring can only add vibration
     """
     first = mesh_orders(plant, shaft)
     shown = ", ".join(f"{name} {o:.4g}" for name, o in first.items())

@@ -153,8 +153,22 @@ class DesignProblem:
 
     def max_amplitude(self, orders, bound: float) -> float:
         """The amplitude box of a study [Nm]: ``bound``, or less where the envelope fits no more
-        torque at any of the orders."""
-        return min(bound, max(self.envelope.max_amplitude(n, self.aspect_ratio, self.geometry) for n in orders))
+        torque at any of the orders.
+
+        Raises
+        ------
+        ValueError
+            When the envelope holds no spring at any order (a bore whose smallest rotor is too long).
+        """
+        largest = max(self.envelope.max_amplitude(n, self.aspect_ratio, self.geometry) for n in orders)
+        if largest <= 0:
+            g = self.geometry
+            smallest = g.bore_radius / (1.0 - g.thickness_ratio * (1.0 + g.back_iron_ratio))
+            raise ValueError(f"envelope_length_m = {self.envelope.length!r}: no spring fits on shaft {self.shaft!r}: "
+                             f"its bore of {g.bore_radius:g} m takes an air-gap radius of at least {smallest:.4g} m "
+                             f"and a length of {self.aspect_ratio:g} times that (lower aspect_ratio or give more "
+                             "length)")
+        return min(bound, largest)
 
     @property
     def lever_arm(self) -> float:

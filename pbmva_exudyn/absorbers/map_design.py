@@ -85,8 +85,9 @@ class MapProblem:
     step_check : dict
         The step check of every point (not part of the fingerprint: the steps are in the points).
     damping_scales : tuple of float
-        Factors on every mesh's damping ratio [-] (:func:`~pbmva_exudyn.drivetrain.plant.damping_models.scale_mesh_damping`):
-        a design robust to an uncertain damping, with the objective over them as over the map.
+        Factors on every mesh's damping ratio [-]
+        (:func:`~pbmva_exudyn.drivetrain.plant.damping_models.scale_mesh_damping`): a design robust to an
+        uncertain damping, with the objective over them as over the map.
     """
 
     points: tuple

@@ -19,9 +19,9 @@ Example
 >>> import tempfile, os
 >>> path = os.path.join(tempfile.mkdtemp(), "m.csv")
 >>> with open(path, "w") as f:
-...     _ = f.write("speed_rpm,amplitude_N\\n700,15000\\n800,21000\\n")
+...     _ = f.write("speed_rpm,amplitude_N\\n700,15000\\n800,21000\\n900,18000\\n")
 >>> read_order_curve(path)[1].tolist()
-[15000.0, 21000.0]
+[15000.0, 21000.0, 18000.0]
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ import numpy as np
 from ...analysis.runup import runup_analysis
 from ...drivetrain.description.settings import SolverSettings
 from ...drivetrain.files import model_schema as ms
-from ...drivetrain.plant.damping_models import scale_mesh_damping
+from ...drivetrain.plant.damping_models import damping_ratio, scale_mesh_damping
 from ...drivetrain.plant.plant import resolve
 
 BRACKET = (0.25, 0.5, 1.0, 2.0, 4.0)
@@ -165,7 +165,7 @@ def identify_damping(model, speeds_rpm, amplitudes_N, order: float, mesh: str | 
     gain = float(np.sqrt(np.sum(sensitivity**2)))
     std_log = sigma / gain if gain > 0 else math.inf
     p = resolve(model.drivetrain).mesh(mesh or names[0])
-    zeta0 = p.damping / (2.0 * math.sqrt(p.k_ave * p.damping_mass))
+    zeta0 = damping_ratio(p)
     zeta = zeta0 * math.exp(x)
     return {"damping_ratio": zeta, "damping_ratio_std": zeta * std_log,
             "interval_95": [zeta * math.exp(-1.96 * std_log), zeta * math.exp(1.96 * std_log)],

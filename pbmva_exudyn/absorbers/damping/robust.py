@@ -27,7 +27,7 @@ from ..design_options import model_orders
 from ..design_problem import COSTS, simulate
 from ..map_design import MapProblem, map_problem, point_tasks
 from ..optimization import optimize, reduction
-from ...drivetrain.plant.damping_models import scale_mesh_damping
+from ...drivetrain.plant.damping_models import damping_ratio, scale_mesh_damping
 from ...drivetrain.plant.plant import resolve
 from ...parallel import map_tasks
 
@@ -78,7 +78,7 @@ def damping_sensitivity(model, scales=SENSITIVITY_SCALES, orders=None, *, budget
         metric = problem.metric("contact_force_p2p")
         at_nominal = problem.combine([simulate(problem, nominal.orders, nominal.amplitudes, nominal.phases)])
         mesh = resolve(problem.plant).mesh(problem.cost_mesh)
-        rows.append({"damping_scale": s, "damping_ratio": float(mesh.damping / (2.0 * np.sqrt(mesh.k_ave * mesh.damping_mass))),
+        rows.append({"damping_scale": s, "damping_ratio": damping_ratio(mesh),
                      "original_p2p_N": result.original_metrics[COSTS["contact_force_p2p"]],
                      "amplitudes_Nm": list(best.design.amplitudes), "phases_rad": list(best.design.phases),
                      "magnet_mass_kg": best.design.magnet_mass, "reduction_percent": best.reduction_percent,

@@ -20,7 +20,11 @@ as magnetic couplings and gears are built (inner rotor, outer stator, one air ga
 - from ``V / 2 = pi k_AR r^3 k_t (2 - k_t)``: ``r = (V / (2 pi k_AR k_t (2 - k_t)))^(1/3)``;
 - outer radius ``r_s + t_b``; the rotor inertia is that of the rotor magnet annulus and its
   back iron, ``pi L / 2 (rho_m (r^4 - r_i^4) + rho_fe (r_i^4 - (r_i - t_b)^4))``, ``r_i = r - t_m``
-  (the hub that carries them is the shaft's own inertia).
+  (the hub that carries them is the shaft's own inertia);
+- on a shaft of radius ``r_bore`` (``bore_radius``) the rotor iron must clear it:
+  ``r >= r_bore / (1 - k_t (1 + k_b))``. A spring whose free radius is smaller keeps that radius
+  and ``L = k_AR r``, and takes thinner magnets, ``t_m = r - sqrt(r^2 - V / (2 pi L))``: an
+  industrial high-speed shaft (333 mm on the NREL 5 MW gearbox) makes a large thin ring.
 
 ``k_t = 0.1`` and ``k_b = 1`` are this project's choice (the paper gives no cross-section): a
 magnet a tenth of the air-gap radius thick is in the range of published surface-magnet couplings
@@ -114,6 +118,8 @@ class MagnetGeometry:
         ``k_b = t_b / t_m`` [-], >= 0, with ``k_t (1 + k_b) < 1`` (the rotor iron ends above the axis).
     density, energy_density, iron_density : float
         ``rho`` [kg/m^3], ``E_max`` [J/m^3] and ``rho_fe`` [kg/m^3].
+    bore_radius : float
+        Radius of the shaft the rotor sits on [m], >= 0 (0: no bore).
     """
 
     inertia_model: str = "ring"
@@ -122,12 +128,15 @@ class MagnetGeometry:
     density: float = NDFEB_DENSITY
     energy_density: float = MAX_ENERGY_DENSITY
     iron_density: float = STEEL_DENSITY
+    bore_radius: float = 0.0
 
     def __post_init__(self):
         if self.inertia_model not in INERTIA_MODELS:
             raise ValueError(f"inertia_model must be one of {INERTIA_MODELS}, got {self.inertia_model!r}")
         for name in ("thickness_ratio", "density", "energy_density", "iron_density"):
             check_positive(name, getattr(self, name))
+        if not (math.isfinite(self.bore_radius) and self.bore_radius >= 0):
+            raise ValueError(f"bore_radius must be finite and >= 0 [m], got {self.bore_radius!r}")
         if not (math.isfinite(self.back_iron_ratio) and self.back_iron_ratio >= 0):
             raise ValueError(f"back_iron_ratio must be finite and >= 0, got {self.back_iron_ratio!r}")
         if self.thickness_ratio * (1.0 + self.back_iron_ratio) >= 1.0:
@@ -147,9 +156,11 @@ class MagnetGeometry:
         return self.stator_radius_ratio + self.back_iron_ratio * self.thickness_ratio
 
     def air_gap_radius(self, volume, aspect_ratio=DEFAULT_ASPECT_RATIO) -> float:
-        """Air-gap radius ``r`` of a spring of magnet volume ``V`` [m^3] [m]."""
+        """Air-gap radius ``r`` of a spring of magnet volume ``V`` [m^3] [m]: the free one, or the
+        smallest that clears the bore (0 for no magnet)."""
         k = self.thickness_ratio
-        return float(np.cbrt(volume / (2.0 * math.pi * aspect_ratio * k * (2.0 - k))))
+        free = float(np.cbrt(volume / (2.0 * math.pi * aspect_ratio * k * (2.0 - k))))
+        return max(free, self.bore_radius / (1.0 - k * (1.0 + self.back_iron_ratio))) if volume > 0 else 0.0
 
     def volume_of_radius(self, radius, aspect_ratio=DEFAULT_ASPECT_RATIO) -> float:
         """Magnet volume of the spring of air-gap radius ``radius`` [m] [m^3] (the inverse)."""
@@ -160,14 +171,16 @@ class MagnetGeometry:
         """The JSON form."""
         return {"inertia_model": self.inertia_model, "thickness_ratio": self.thickness_ratio,
                 "back_iron_ratio": self.back_iron_ratio, "magnet_density_kg_m3": self.density,
-                "energy_density_J_m3": self.energy_density, "iron_density_kg_m3": self.iron_density}
+                "energy_density_J_m3": self.energy_density, "iron_density_kg_m3": self.iron_density,
+                "bore_radius_m": self.bore_radius}
 
     @classmethod
     def from_dict(cls, data: dict) -> MagnetGeometry:
         """The inverse of :meth:`to_dict` (missing keys take the defaults)."""
         keys = {"inertia_model": "inertia_model", "thickness_ratio": "thickness_ratio",
                 "back_iron_ratio": "back_iron_ratio", "magnet_density_kg_m3": "density",
-                "energy_density_J_m3": "energy_density", "iron_density_kg_m3": "iron_density"}
+                "energy_density_J_m3": "energy_density", "iron_density_kg_m3": "iron_density",
+                "bore_radius_m": "bore_radius"}
         return cls(**{field: data[key] for key, field in keys.items() if key in data})
 
 
@@ -210,12 +223,15 @@ def size_spring(amplitude, pole_pairs, aspect_ratio=DEFAULT_ASPECT_RATIO,
     check_positive("aspect_ratio", aspect_ratio)
     volume = magnet_volume(amplitude, pole_pairs, geometry.energy_density)
     r = geometry.air_gap_radius(volume, aspect_ratio)
-    t_m = geometry.thickness_ratio * r
-    r_i = r - t_m
-    r_b = r_i - geometry.back_iron_ratio * t_m
     length = aspect_ratio * r
+    # each ring holds V / 2: at the free radius t_m = k_t r, on a bore a thinner magnet
+    half = volume / (2.0 * math.pi * length) if length > 0 else 0.0
+    t_m = r - math.sqrt(max(r**2 - half, 0.0))
+    r_i = r - t_m
+    t_b = geometry.back_iron_ratio * t_m
+    r_b = r_i - t_b
     inertia = math.pi * length / 2.0 * (geometry.density * (r**4 - r_i**4) + geometry.iron_density * (r_i**4 - r_b**4))
-    return SpringSize(volume, geometry.density * volume, r, length, t_m, geometry.outer_radius_ratio * r, inertia)
+    return SpringSize(volume, geometry.density * volume, r, length, t_m, math.sqrt(r**2 + half) + t_b, inertia)
 
 
 @dataclass(frozen=True)
@@ -233,47 +249,61 @@ class Envelope:
     radius: float | None = None
     length: float | None = None
 
+    def fits(self, orders, amplitudes, aspect_ratio=DEFAULT_ASPECT_RATIO,
+             geometry: MagnetGeometry = MagnetGeometry(), rel: float = 1e-9) -> bool:
+        """Whether springs of these amplitudes [Nm] fit: every outer radius and their total length."""
+        sizes = [size_spring(a, n, aspect_ratio, geometry) for n, a in zip(orders, amplitudes) if a > 0]
+        radius_ok = self.radius is None or all(s.outer_radius <= self.radius * (1 + rel) for s in sizes)
+        return radius_ok and (self.length is None or sum(s.axial_length for s in sizes) <= self.length * (1 + rel))
+
+    def _largest(self, fits, high: float) -> float:
+        """The largest ``x`` in ``[0, high]`` with ``fits(x)``, for a ``fits`` true below a bound (bisection)."""
+        if fits(high):
+            return high
+        low = 0.0
+        for _ in range(80):  # to 1e-24 of high: below any tolerance the amplitudes need
+            mid = 0.5 * (low + high)
+            low, high = (mid, high) if fits(mid) else (low, mid)
+        return low
+
     def max_amplitude(self, pole_pairs, aspect_ratio=DEFAULT_ASPECT_RATIO,
                       geometry: MagnetGeometry = MagnetGeometry()) -> float:
-        """Largest amplitude of one spring of ``n`` pole pairs that fits alone [Nm] (inf without limits).
+        """Largest amplitude of one spring of ``n`` pole pairs that fits alone [Nm] (inf without limits;
+        0 when no spring fits, e.g. a bore that needs more length than there is).
 
-        The energy a spring can swing grows with its volume, ``r^3``, so the largest radius sets
-        ``A_max = n E_max V(r_max) / 2``: higher orders fit less torque in the same space.
+        The energy a spring can swing grows with its volume, so the envelope sets ``A_max = n E_max
+        V_max / 2``: at the free radius ``V ~ r^3``, and higher orders fit more torque in the same space.
 
         Example
         -------
         >>> e = Envelope(radius=0.1)
-        >>> round(e.max_amplitude(50) / e.max_amplitude(25), 12)
+        >>> round(e.max_amplitude(50) / e.max_amplitude(25), 9)
         2.0
         """
-        radii = [math.inf]
-        if self.radius is not None:
-            radii.append(self.radius / geometry.outer_radius_ratio)
-        if self.length is not None:
-            radii.append(self.length / aspect_ratio)
-        r = min(radii)
-        if math.isinf(r):
+        if self.radius is None and self.length is None:
             return math.inf
-        return float(pole_pairs) * geometry.energy_density * geometry.volume_of_radius(r, aspect_ratio) / 2.0
+        # no spring is larger than the envelope's largest dimension in every direction
+        largest = max(d for d in (self.radius, self.length) if d is not None)
+        bound = float(pole_pairs) * geometry.energy_density * 4.0 * largest**3
+        return self._largest(lambda a: self.fits((pole_pairs,), (a,), aspect_ratio, geometry), bound)
 
     def fit(self, orders, amplitudes, aspect_ratio=DEFAULT_ASPECT_RATIO,
             geometry: MagnetGeometry = MagnetGeometry()) -> tuple:
-        """The amplitudes [Nm] moved inside the envelope: each cut to its radius limit, then all
-        scaled by one factor until their lengths, which grow as ``A^(1/3)``, share the length.
+        """The amplitudes [Nm] moved inside the envelope: each cut to its own limit, then all scaled by
+        one factor until their lengths share the length.
 
         Example
         -------
         >>> e = Envelope(length=0.1)
         >>> fitted = e.fit((25, 50), (2000.0, 2000.0))
-        >>> round(sum(size_spring(a, n).axial_length for n, a in zip((25, 50), fitted)), 12)
+        >>> round(sum(size_spring(a, n).axial_length for n, a in zip((25, 50), fitted)), 9)
         0.1
         """
-        fitted = [min(float(a), self.max_amplitude(n, aspect_ratio, geometry)) for n, a in zip(orders, amplitudes)]
-        if self.length is not None:
-            total = sum(size_spring(a, n, aspect_ratio, geometry).axial_length for n, a in zip(orders, fitted))
-            if total > self.length:
-                fitted = [a * (self.length / total) ** 3 for a in fitted]
-        return tuple(fitted)
+        cut = [min(float(a), self.max_amplitude(n, aspect_ratio, geometry)) for n, a in zip(orders, amplitudes)]
+        if self.length is None or self.fits(orders, cut, aspect_ratio, geometry):
+            return tuple(cut)
+        factor = self._largest(lambda f: self.fits(orders, [f * a for a in cut], aspect_ratio, geometry), 1.0)
+        return tuple(factor * a for a in cut)
 
     def active(self, orders, amplitudes, aspect_ratio=DEFAULT_ASPECT_RATIO,
                geometry: MagnetGeometry = MagnetGeometry(), rel: float = 1e-6) -> str:
@@ -289,7 +319,8 @@ class Envelope:
 
 def geometry_of(settings) -> MagnetGeometry:
     """The magnet geometry of a model file's ``[absorber]`` (an ``AbsorberSettings``)."""
-    return MagnetGeometry(settings.inertia_model, settings.thickness_ratio, settings.back_iron_ratio)
+    return MagnetGeometry(settings.inertia_model, settings.thickness_ratio, settings.back_iron_ratio,
+                          bore_radius=settings.bore_radius)
 
 
 def envelope_of(settings) -> Envelope:

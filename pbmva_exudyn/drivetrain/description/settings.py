@@ -218,6 +218,8 @@ class AbsorberSettings:
         Largest outer radius of a spring [m]; None: no limit.
     envelope_length : float, optional
         Axial length on the shaft for all springs of a design [m]; None: no limit.
+    bore_radius : float
+        Radius of the shaft the spring rotors sit on [m] (0: none).
     """
 
     shaft: str
@@ -230,6 +232,7 @@ class AbsorberSettings:
     back_iron_ratio: float = 1.0
     envelope_radius: float | None = None
     envelope_length: float | None = None
+    bore_radius: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -358,7 +358,7 @@ def parse_model(text: str, path: str = "<string>") -> Model:
                                 ab.get("aspect_ratio", 1.0), ab.get("max_amplitude_Nm", 10e3),
                                 ab.get("include_rotor_inertia", True), ab.get("inertia_model", "ring"),
                                 ab.get("thickness_ratio", 0.1), ab.get("back_iron_ratio", 1.0),
-                                ab.get("envelope_radius_m"), ab.get("envelope_length_m"))
+                                ab.get("envelope_radius_m"), ab.get("envelope_length_m"), ab.get("bore_radius_m", 0.0))
     tmd = None
     if "tmd" in tables:
         t = tables["tmd"]

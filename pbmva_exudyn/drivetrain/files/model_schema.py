@@ -173,6 +173,7 @@ ASPECT_RATIO = Range(0.01, 100.0)  # k_AR of eq. 11 [-]: a thin disc to a long c
 THICKNESS_RATIO = Range(0.01, 0.45)  # t_m / r [-]: a thin shell to 0.45, where the rotor iron clears the axis
 BACK_IRON_RATIO = Range(0.0, 1.0)  # back iron over magnet thickness [-]: none (Halbach) to as thick as the magnet
 RAYLEIGH_BETA = Range(0.0, 1.0)  # beta of C = beta K [s]: 1 s damps a 1 Hz mode 3 times critically
+BORE = Range(0.0, 5.0)  # [m]: the shaft under the spring rotors, at most a main shaft
 ENVELOPE = Range(0.0, 10.0, open_low=True)  # [m]: an absorber's outer radius or axial length, at most a nacelle
 TARGET_ORDER = Range(0.01, 1000.0)  # [-]: as ORDER, fractional orders allowed
 MASS_RATIO = Range(1e-4, 1.0)  # mu [-]: Den Hartog absorbers have 0.01-0.25; none outweighs its plant
@@ -225,7 +226,7 @@ def _damping_model(v):
 
 
 def _inertia_model(v):
-    return None if v in ("ring", "paper") else "must be 'ring' (the stated geometry) or 'paper' (eq. 11 as printed)"
+    return None if v in ("ring", "paper") else "must be 'ring' (the stated geometry) or 'paper' (eq. 11 printed)"
 
 
 def _orders(v):
@@ -307,7 +308,8 @@ SCHEMA = {
                  "max_amplitude_Nm": (float, False, Range(0.0, TORQUE.high, open_low=True)),
                  "include_rotor_inertia": (bool, False, None), "inertia_model": (str, False, _inertia_model),
                  "thickness_ratio": (float, False, THICKNESS_RATIO), "back_iron_ratio": (float, False, BACK_IRON_RATIO),
-                 "envelope_radius_m": (float, False, ENVELOPE), "envelope_length_m": (float, False, ENVELOPE)},
+                 "envelope_radius_m": (float, False, ENVELOPE), "envelope_length_m": (float, False, ENVELOPE),
+                 "bore_radius_m": (float, False, BORE)},
     "damping": {"model": (str, False, _damping_model), "beta_s": (float, False, RAYLEIGH_BETA),
                 "modal_damping_ratio": (float, False, DAMPING_RATIO)},
     "tmd": {"shaft": (str, False, None), "target_order": (float, True, TARGET_ORDER),

@@ -64,6 +64,11 @@ def _mesh_ratio(p, coefficient: float) -> float:
     return coefficient / (2.0 * math.sqrt(p.k_ave * p.damping_mass))
 
 
+def damping_ratio(p) -> float:
+    """The damping ratio of a resolved mesh (``MeshParameters``) on its damping basis [-]."""
+    return _mesh_ratio(p, p.damping)
+
+
 def _group(p) -> str:
     """The damping group of a resolved mesh: its own name, or of a planet mesh its stage's sun or ring meshes."""
     if p.stage is None:

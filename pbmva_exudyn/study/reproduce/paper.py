@@ -25,6 +25,7 @@ from .comparison_sections import SECTIONS as COMPARISON_SECTIONS
 from ..map_study import SECTIONS as MAP_SECTIONS
 from .sweep_sections import SECTIONS as SWEEP_SECTIONS
 from .helical_study import section_helical
+from .industrial_study import section_industrial
 from .nrel_study import section_nrel
 from .sixdof_study import section_sixdof
 from .table3 import section_table3
@@ -187,7 +188,8 @@ def section_tmd(ctx: StudyContext):
 
 
 SECTIONS = [section_topology, section_stiffness, section_fig5_runup, section_nominal, section_table3, section_tmd,
-            *COMPARISON_SECTIONS, *SWEEP_SECTIONS, *MAP_SECTIONS, section_helical, section_nrel, section_sixdof]
+            *COMPARISON_SECTIONS, *SWEEP_SECTIONS, *MAP_SECTIONS, section_helical, section_nrel, section_industrial,
+            section_sixdof]
 
 
 def reproduce(out, quick: bool = False, workers: int | None = None, progress: bool = True,
