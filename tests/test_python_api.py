@@ -2,6 +2,7 @@
 designed on worker processes, checked against independent runs, with public names only; and a
 script that starts the workers without a main guard stops at once with one line."""
 
+import dataclasses
 import math
 import re
 import subprocess
@@ -49,7 +50,10 @@ def test_a_model_needs_only_the_drivetrain_and_the_operating_point(model):
     assert plain.controller == pv.ControllerSettings() and plain.runup == pv.RunupSettings()
     assert plain.absorber == pv.AbsorberSettings("motor") and plain.tmd is None and plain.dofs == 1
     assert (plain.name, plain.path) == ("two_stage_helical", "")
-    assert pv.load_model("two_stage_gearbox").absorber == pv.AbsorberSettings("middle", (19,), max_amplitude=200.0)
+    # a model file's Model is the one a script builds of its parts, but for the path
+    loaded = pv.load_model("two_stage_gearbox")
+    built = pv.Model(loaded.drivetrain, loaded.operating_point, loaded.controller, loaded.absorber)
+    assert loaded.path == "two_stage_gearbox.toml (shipped)" and dataclasses.replace(loaded, path="") == built
 
 
 @pytest.mark.parametrize("call", [
