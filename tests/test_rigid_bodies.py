@@ -59,6 +59,22 @@ def test_rigid_bodies_at_rest_have_the_linear_lateral_models_modes(model, helix_
     assert rigid[1:] == pytest.approx(reference[1:], rel=1e-3)
 
 
+def test_rigid_bodies_carry_the_absorbers_like_the_linear_level(model):
+    """A magnetic spring (rotor inertia, its coupling's negative radial and axial stiffness at its rotor) and a
+    TMD on the pinion shaft: the rigid-body system at rest has the linear lateral model's modes within 0.1 %."""
+    # phase pi/2: no torsional stiffness n A cos(phi) at the rest angle (the linear model leaves the torque out)
+    spring = c.MagneticSpring("n25", "fast", 1237.0, 25, math.pi / 2, rotor_inertia=0.04, position=0.25)
+    tmd = c.TunedMassDamper("tmd", "fast", 0.9, 4.6e6, 0.0)
+    dt = model.drivetrain.replace(add=(spring, tmd)).with_constant_stiffness()
+    zeros = {s: 0.0 for s in dt.shafts}
+    system = RigidBodySystem(dt, InitialState(dict(zeros, tmd=0.0), dict(zeros, tmd=0.0)), "linear")
+    m, k, _ = system.mbs.ComputeLinearizedSystem(exudyn.SimulationSettings(), projectIntoConstraintNullspace=True)[:3]
+    linear = sixdof_linear_model(dt)
+    rigid, reference = _frequencies(m, k), _frequencies(linear.mass, linear.stiffness)
+    assert len(rigid) == len(reference) == 13
+    assert rigid[1:] == pytest.approx(reference[1:], rel=1e-3)
+
+
 @pytest.mark.parametrize("rpm", [0.0, 6000.0, 30000.0])
 def test_a_spinning_disc_whirls_as_the_closed_form(rpm):
     """A rigid disc on two bearings (the plugin's add_bearing): its tilting modes split into forward and
@@ -232,3 +248,19 @@ def test_the_cli_simulates_on_rigid_bodies(tmp_path):
     assert done.returncode == 2
     assert done.stderr.strip().splitlines() == [
         "pbmva: error: --bodies rigid: rigid bodies are the 6-DOF level's; add --dofs 6 (or [model] dofs = 6)"]
+
+
+def test_model_files_choose_the_bodies(tmp_path):
+    from pbmva_exudyn.drivetrain.files.model_file import ModelFileError
+
+    text = open(MODEL).read()
+    assert 'dofs = 6\n' in text
+    rigid = tmp_path / "rigid.toml"
+    rigid.write_text(text.replace('dofs = 6\n', 'dofs = 6\nbodies = "rigid"\n', 1))
+    assert load_model(rigid).bodies == "rigid" and load_model(MODEL).bodies == "linear"
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace('dofs = 6\n', 'dofs = 6\nbodies = "flexible"\n', 1))
+    with pytest.raises(ModelFileError) as err:
+        load_model(bad)
+    assert "model.bodies = 'flexible': must be 'linear' (the linear lateral model) or 'rigid'" in str(err.value)
+    assert "\n" not in str(err.value)

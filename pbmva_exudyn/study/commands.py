@@ -104,7 +104,7 @@ def runup_study(model, plant, to_rpm=None, ramp_time=None, waterfall=None, json_
         note = (f"the ideal speed source holds the {op.drive_shaft!r} shaft and takes every absorber torque on it: "
                 "the absorber cannot act (use --controlled)")
     analysis = runup_analysis(name, plant, op, runup, model.controller if controlled else None,
-                              SolverSettings(dofs=model.dofs), mesh=mesh)
+                              SolverSettings(dofs=model.dofs, bodies=model.bodies), mesh=mesh)
     data = {"model": model.name, "note": note, **analysis.to_json()}
     modes = waterfall_modes(plant, model.dofs, runup.end_speed, analysis.orders[0])
     data["mode_frequencies_Hz"] = modes
@@ -191,7 +191,7 @@ def sweep_study(model, plant, speed_fractions, torque_fractions, workers=None, j
     check_figure_path(plot)
     name = system_label(plant)
     sweep = sweep_systems(model, {name: plant}, speed_fractions, torque_fractions, workers=workers,
-                          progress=progress, solver=SolverSettings(dofs=model.dofs))
+                          progress=progress, solver=SolverSettings(dofs=model.dofs, bodies=model.bodies))
     data = {"model": model.name, **sweep.to_json()}
     _write(data, json_path, plot, lambda path: plot_sweep(sweep, path))
     return data
