@@ -245,7 +245,7 @@ def _solve(dt, drive_shaft, speed, max_speed, end_time, solver, scenario, window
 def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSettings = ControllerSettings(),
             solver: SolverSettings = SolverSettings(), *, revolutions: int | None = None,
             order_shaft: str | None = None, whole_shafts=(), settle_time: float | None = None,
-            end_time: float | None = None) -> Result:
+            end_time: float | None = None, start: str | None = None) -> Result:
     """Quasi-steady operation at a speed and load (the optimization's virtual experiment).
 
     Parameters
@@ -272,6 +272,10 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
     settle_time : float, optional
         Time before the window [s]; by default :func:`~pbmva_exudyn.drivetrain.solve.scenarios.settling_time`
         (none from the torus start).
+    start : str, optional
+        ``"torus"`` (:func:`~pbmva_exudyn.drivetrain.solve.steady_state.torus_steady_state`, the default of a
+        quasi-periodic run) or ``"linear"`` (:func:`~pbmva_exudyn.drivetrain.solve.periodic_start.periodic_start`,
+        the default of a periodic one).
     end_time : float, optional
         Simulated time [s]; by default settle time + window. The window is the last
         ``revolutions`` revolutions before ``end_time``.
@@ -300,8 +304,10 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
     # a quasi-periodic run starts on its torus, in steady state at once, and reports the long-time extremes;
     # a periodic run keeps its start and settling and reads a whole period (the torus start moves the Table 3
     # optimiser's path: its golden amplitude by 4.9 %)
-    steady = _torus(dt, op, pi_gains, solver) if unresolved else None
-    quasi_periodic = steady is not None
+    if start not in (None, "torus", "linear"):
+        raise ScenarioError(f"start must be 'torus' or 'linear', got {start!r}")
+    steady = _torus(dt, op, pi_gains, solver) if start == "torus" or (unresolved and start is None) else None
+    quasi_periodic = bool(unresolved) and steady is not None
     if settle_time is not None:
         settle = settle_time
     else:
@@ -320,7 +326,7 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
         extra["unresolved_orders"] = unresolved
 
     def start(drivetrain):
-        if quasi_periodic:
+        if steady is not None:
             return steady.state()
         return periodic_start(drivetrain, op.drive_shaft, op.speed, pi_gains)
     result = _solve(dt, op.drive_shaft, op.speed, op.speed, end_time, solver, "nominal",

@@ -144,6 +144,8 @@ class TorusSteadyState:
         Mesh name -> ``(phase index, sign, mesh position at t = 0)``: ``s = start + sign phi_j``.
     iterations : int
         GMRES iterations, all phases.
+    integral_gain : float
+        ``K_i`` of the drive's PI controller [Nm/rad].
     """
 
     drivetrain: c.Drivetrain
@@ -153,6 +155,7 @@ class TorusSteadyState:
     meshes: list
     mesh_phase: dict
     iterations: int
+    integral_gain: float
 
     @property
     def frequencies(self) -> tuple:
@@ -160,14 +163,19 @@ class TorusSteadyState:
         return tuple(round(float(ph.rate), 3) for ph in self.phases)
 
     def state(self, phases=None) -> InitialState:
-        """The state at torus ``phases`` [cycles] (default the start of the run, all zero) with the static drive
-        torques."""
+        """The state at torus ``phases`` [cycles] (default the start of the run, all zero) and the drives' preloads
+        that keep it there."""
         phases = np.zeros(len(self.phases)) if phases is None else np.asarray(phases, float)
         u = sum((_resample(ph.grid, 0, [phi])[0] for ph, phi in zip(self.phases, phases)), np.zeros(len(self.names)))
         du = sum((_resample(ph.rates, 0, [phi])[0] for ph, phi in zip(self.phases, phases)), np.zeros(len(self.names)))
+        index = {s: i for i, s in enumerate(self.names)}
+        # the controller's integral counts from the start angle: its preload takes the part K_i u of the
+        # start's offset from the static angle, which the model's spring to the static angle carries
+        torques = {m.name: self.static.drive_torques.get(m.name, 0.0) - self.integral_gain * u[index[m.shaft]]
+                   for m in self.drivetrain.of_type(c.SpeedController)}
         return InitialState({s: self.static.angles[s] + u[i] for i, s in enumerate(self.names)},
                             {s: self.static.speeds[s] + du[i] for i, s in enumerate(self.names)},
-                            dict(self.static.drive_torques))
+                            {**self.static.drive_torques, **torques})
 
     def orbit(self, time) -> tuple:
         """``q(t) - q_static`` and ``dq/dt - speeds`` along the run's orbit, shape ``(len(time), n)``
@@ -401,7 +409,7 @@ def torus_steady_state(drivetrain: c.Drivetrain, drive_shaft: str, speed: float,
         omega = 2 * math.pi * rate * np.fft.fftfreq(points, 1.0 / points)
         rates = np.fft.ifft(1j * omega[:, None] * np.fft.fft(grid, axis=0), axis=0).real
         phases.append(_Phase(rate, grid, rates))
-    return TorusSteadyState(drivetrain, names, phases, static, list(plant.meshes), mesh_phase, iterations)
+    return TorusSteadyState(drivetrain, names, phases, static, list(plant.meshes), mesh_phase, iterations, ki)
 
 
 def _solve_phase(terms, rate, points, mass, damping, stiffness, tolerance, name) -> tuple:
