@@ -239,12 +239,12 @@ def test_check_compares_one_run_across_its_three_formats(runs, tmp_path, capsys)
 
 def test_a_run_with_unresolved_orders_says_so_in_one_line(capsys):
     """The two-stage example over one motor revolution: stage 2's orders (6.33 per motor
-    revolution) complete no whole cycles, on the middle shaft (19) they do."""
+    revolution) complete no whole cycles, on the middle shaft (19) they do. (Many meshes in one
+    line: the doctest of unresolved_orders and the slow NREL test below.)"""
     assert main(["simulate", "two_stage_gearbox", "--revolutions", "1"]) == 0
     lines = [line for line in capsys.readouterr().err.splitlines() if "no order analysis" in line]
-    assert lines == ["pbmva: no order analysis on shaft 'motor' for 1 of 2 meshes (stage2): orders do not all "
-                     "complete whole cycles within 1 revolutions; they are whole on shaft 'middle' (stage2): see "
-                     "--order-shaft"]
+    assert len(lines) == 1 and lines[0].startswith("pbmva: mesh 'stage2': no order analysis on shaft 'motor': orders")
+    assert lines[0].endswith("; on shaft 'middle' they are whole (--order-shaft middle)")
 
 
 @pytest.mark.slow

@@ -29,7 +29,8 @@ from ...signals.extremes import vertex_extremes
 
 def unresolved_orders(meshes: dict) -> str | None:
     """One line for all the meshes of a run whose order analysis failed, or None: the order shaft,
-    the meshes, the reasons, and the shafts on which their orders are whole.
+    the meshes, the reasons, and the shafts on which their orders are whole (of a single mesh its
+    own message).
 
     Parameters
     ----------
@@ -46,8 +47,8 @@ def unresolved_orders(meshes: dict) -> str | None:
 revolutions; they are whole on shaft 'c1' (a, b): see --order-shaft"
     """
     failed = {name: m for name, m in meshes.items() if m.get("order_analysis_error")}
-    if not failed:
-        return None
+    if len(failed) < 2:  # a mesh's own message names it, its reason and its whole shaft
+        return next((m["order_analysis_error"] for m in failed.values()), None)
     shaft = next(iter(failed.values()))["order_shaft"]
     # the reason without the mesh, the shaft and the orders, which differ from mesh to mesh
     reasons = dict.fromkeys(re.sub(r"orders \[[^]]*\] ", "orders ", m["order_analysis_error"].split(": ", 2)[-1]
