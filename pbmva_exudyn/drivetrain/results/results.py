@@ -27,6 +27,27 @@ from ..files.result_files import load_result, save_result
 from ...signals.extremes import vertex_extremes
 
 
+def _names(names) -> str:
+    """Names joined, a run of names that differ only in a trailing number 1, 2, 3 written once as
+    ``name1-3``.
+
+    >>> _names(["s1.sun-planet1", "s1.ring-planet1", "s1.sun-planet2", "s1.ring-planet2", "stage3", "a5", "a7"])
+    's1.sun-planet1-2, s1.ring-planet1-2, stage3, a5, a7'
+    """
+    numbered = {}
+    for name in names:
+        stem, number = re.fullmatch(r"(.*?)(\d*)", name).groups()
+        numbered.setdefault(stem, []).append(number)
+    parts = []
+    for stem, numbers in numbered.items():
+        values = [int(n) for n in numbers] if all(numbers) else None
+        if values and len(values) > 1 and values == list(range(values[0], values[0] + len(values))):
+            parts.append(f"{stem}{values[0]}-{values[-1]}")
+        else:
+            parts += [stem + n for n in numbers]
+    return ", ".join(parts)
+
+
 def unresolved_orders(meshes: dict) -> str | None:
     """One line for all the meshes of a run whose order analysis failed, or None: the order shaft,
     the meshes, the reasons, and the shafts on which their orders are whole (of a single mesh its
@@ -58,9 +79,9 @@ revolutions; they are whole on shaft 'c1' (a, b): see --order-shaft"
         if m.get("order_whole_shaft"):
             whole.setdefault(m["order_whole_shaft"], []).append(name)
     line = (f"no order analysis on shaft {shaft!r} for {len(failed)} of {len(meshes)} "
-            f"mesh{'es' * (len(meshes) != 1)} ({', '.join(failed)}): {'; '.join(reasons)}")
+            f"mesh{'es' * (len(meshes) != 1)} ({_names(failed)}): {'; '.join(reasons)}")
     if whole:
-        line += "; they are whole on " + ", ".join(f"shaft {s!r} ({', '.join(names)})" for s, names in whole.items())
+        line += "; they are whole on " + ", ".join(f"shaft {s!r} ({_names(names)})" for s, names in whole.items())
         line += ": see --order-shaft"
     return line
 
@@ -261,6 +282,14 @@ class Result:
                 out["order_whole_shaft"] = whole
             else:
                 out["order_amplitudes_N"] = {f"{o:g}": float(a) for o, a in zip(spectrum.orders, spectrum.amplitude)}
+            if steady and "order_analysis_error" in out and out.get("order_whole_shaft") and orders == \
+                    self.default_orders(name):
+                # the torus gives the orders over all time, counted on the shaft where they are whole
+                whole = out.pop("order_whole_shaft")
+                cycles = p.cycles_per_revolution(resolve(self.drivetrain).speed_ratios(whole))
+                del out["order_analysis_error"]
+                out.update(order_shaft=whole, order_amplitudes_N={
+                    f"{round(cycles * int(h)):g}": a for h, a in steady["harmonic_amplitudes_N"].items()})
         return out
 
     def _whole_order_shaft(self, p) -> str | None:
