@@ -234,3 +234,35 @@ def test_a_floating_sun_on_one_planet_has_no_static_equilibrium_in_one_line():
     with pytest.raises(ValueError) as err:
         static_support_forces(c.Drivetrain("one", (one,)), "carrier", {"sun": 1.0})
     assert len(str(err.value).splitlines()) == 1 and "no static equilibrium" in str(err.value)
+
+
+def test_the_other_flank_mirrors_the_stage():
+    # power in through the carrier loads the other flanks: every line of action mirrored about its
+    # planet's radius, which for equally spaced planets is the stage mirrored about the x axis, so the
+    # frequencies stay and the shapes mirror
+    dt = stage_drivetrain(4)
+    other = dataclasses.replace(dt, elements=(dataclasses.replace(dt["stage"], driving="carrier"),))
+    _, frequencies, _ = undamped_modes(dt)
+    _, mirrored, _ = undamped_modes(other)
+    assert mirrored == pytest.approx(frequencies, rel=1e-9, abs=1e-3)
+    # the same frequencies from other matrices: the y rows of the lines of action change sign
+    assert not np.allclose(sixdof_linear_model(other).stiffness, sixdof_linear_model(dt).stiffness)
+
+
+def test_a_star_stage_on_stiff_bearings_gives_its_torsional_modes():
+    # carrier fixed on a torsional support, ring free: the fixed member's spin joins the lateral
+    # coordinates with the planets' mass coupling; rigid bearings and support give the torsional modes
+    stage = stage_drivetrain(4)["stage"]
+    star = dataclasses.replace(stage, fixed="carrier", carrier_shaft=None, ring_shaft="ring", ring_inertia=0.05,
+                               **{f"{b}_bearing_stiffness": 5e14 for b in ("sun", "ring", "carrier", "planet")},
+                               support_stiffness=5e14 * stage.centre_distance**2)
+    dt = c.Drivetrain("star", (star,))
+    torsional = linear_model(dt)
+    expected = np.sqrt(np.clip(scipy.linalg.eigh(torsional.stiffness, torsional.mass, eigvals_only=True), 0, None))
+    _, frequencies, _ = undamped_modes(dt)
+    assert frequencies[: expected.size] == pytest.approx(expected / (2 * math.pi), rel=1e-4, abs=1e-3)
+    # a turn of the held carrier on its support moves its planets' mass: its inertia with N m_p a^2
+    model = sixdof_linear_model(dt)
+    turn = np.zeros(len(model.names))
+    turn[model.names.index("stage.carrier.spin")] = 1.0
+    assert turn @ model.mass @ turn == pytest.approx(star.body_inertia("carrier"), rel=1e-12)

@@ -305,18 +305,19 @@ def _planar_stage(stage: c.PlanetaryStage, index: dict, sense: float) -> tuple:
     flank, rows = stage.flank, {}
     for i, (planet, psi) in enumerate(zip(stage.planet_shafts, stage.angles)):
         own = translation(planet)
-        path = carrier + own
-        tangent = _tangent(psi) @ path
-        mass += m_p * path.T @ path
+        # the planet centre's motion but for the carrier's turn a theta_c t_n, and its part along t_n
+        centre = carrier + own
+        along = _tangent(psi) @ centre
+        mass += m_p * centre.T @ centre
         # the carrier's a^2 m_p theta_c'^2 is in its spin inertia (body_inertia), on Q where it is fixed
-        mass += m_p * a * (np.outer(carrier_spin, tangent) + np.outer(tangent, carrier_spin))
-        spin_mass += m_p * a * tangent
+        mass += m_p * a * (np.outer(carrier_spin, along) + np.outer(along, carrier_spin))
+        spin_mass += m_p * a * along
         if stage.planet_bearing_stiffness is not None:
             stiffness += stage.planet_bearing_stiffness * own.T @ own
             supports.append(PlanarSupport(f"{planet}_bearing", frame @ own, stage.planet_bearing_stiffness))
         for kind, line, lever, planet_lever in (("sun", psi - flank * alpha_s, rb_s, rb_p),
                                                 ("ring", psi + flank * alpha_r, rb_r, -rb_p)):
-            row = _tangent(line) @ (moves[kind] - path)
+            row = _tangent(line) @ (moves[kind] - centre)
             row += lever * spin(kind) - (lever + planet_lever) * carrier_spin
             rows[f"{stage.name}.{kind}-planet{i + 1}"] = flank * row
     spin_shaft = stage.member_shaft("carrier")
