@@ -173,6 +173,9 @@ def cmd_simulate(args):
     for name, mesh in meshes.items():
         rows = [("contact force mean [kN]", mesh["contact_force_mean_N"] / 1e3),
                 ("contact force p2p [kN]", mesh["contact_force_p2p_N"] / 1e3),
+                *([("  long-time p2p error estimate [kN]", mesh["contact_force_p2p_error_N"] / 1e3),
+                   ("  converged (error <= 1 %)", "yes" if mesh["p2p_converged"] else "no")]
+                  if "contact_force_p2p_error_N" in mesh else []),
                 ("transmitted torque p2p [kNm]", mesh["transmitted_torque_p2p_Nm"] / 1e3),
                 ("contact loss [% of window]", 100 * mesh["contact_loss_fraction"])]
         amplitudes = mesh.get("order_amplitudes_N") or {}

@@ -150,3 +150,22 @@ def test_nrel_default_estimate_against_a_long_reference():
         assert abs(m["contact_force_p2p_N"] - p2p) <= m["contact_force_p2p_error_N"] + 0.002 * p2p, name
         assert m["p2p_converged"] == (m["contact_force_p2p_error_N"] <= 0.01 * m["contact_force_p2p_N"])
         assert m["contact_force_p2p_window_N"] <= m["contact_force_p2p_N"]
+
+
+def test_nrel_default_reports_long_time_extremes_and_orders_on_their_whole_shaft():
+    # 2 generator revolutions from the torus start: each mesh's p2p is the run's plus the model's window
+    # deficit, with its error estimate; planet-mesh orders (0.58 and 3.8 per generator revolution) come from
+    # the torus on the shaft where they are whole (stage 1: 56 a rotor revolution, the fixed ring's teeth)
+    r = nominal(NREL.drivetrain, NREL.operating_point, NREL.controller)
+    assert r.settings["settle_time_s"] == 0.0 and r.settings["revolutions"] == 2
+    metrics = r.mesh_metrics()
+    for name, m in metrics.items():
+        assert m["contact_force_p2p_window_N"] < m["contact_force_p2p_N"], name
+        assert 0 < m["contact_force_p2p_error_N"] < 0.15 * m["contact_force_p2p_N"], name
+        assert "order_analysis_error" not in m, name
+    planet = metrics["stage1.sun-planet1"]
+    assert planet["order_shaft"] == "rotor" and list(planet["order_amplitudes_N"]) == ["56", "112", "168"]
+    # stage 3 is whole on the generator: the window's order analysis (93.1 kN) and the torus's first harmonic
+    # (96.2 kN) agree to 3.4 % (the second: 4.01 and 4.16 kN, the third 1.49 and 1.48 kN)
+    stage3 = r.settings["steady_state"]["stage3"]["harmonic_amplitudes_N"]["1"]
+    assert metrics["stage3"]["order_amplitudes_N"]["24"] == pytest.approx(stage3, rel=0.05)

@@ -462,8 +462,9 @@ def steady_metrics(steady: TorusSteadyState, result, coarse: TorusSteadyState | 
     Returns
     -------
     dict
-        ``p2p_N, max_N, min_N, error_N, window_p2p_N, model_p2p_N, model_window_p2p_N`` [N] and
-        ``converged`` (error below :data:`CONVERGED` of the p2p).
+        ``p2p_N, max_N, min_N, error_N, window_p2p_N, model_p2p_N, model_window_p2p_N`` [N],
+        ``converged`` (error below :data:`CONVERGED` of the p2p) and ``harmonic_amplitudes_N`` (harmonic of the
+        mesh frequency -> the model's amplitude over all time [N], :meth:`TorusSteadyState.order_amplitudes`).
     """
     torus = steady.force_extremes()
     rough = coarse.force_extremes() if coarse is not None else torus
@@ -480,5 +481,6 @@ def steady_metrics(steady: TorusSteadyState, result, coarse: TorusSteadyState | 
         error = abs(run_max - model.maximum) + abs(run_min - model.minimum) + abs(whole.p2p - rough[p.name].p2p)
         out[p.name] = {"p2p_N": high - low, "max_N": high, "min_N": low, "error_N": error,
                        "window_p2p_N": run_max - run_min, "model_p2p_N": whole.p2p,
-                       "model_window_p2p_N": model.p2p, "converged": bool(error <= CONVERGED * (high - low))}
+                       "model_window_p2p_N": model.p2p, "converged": bool(error <= CONVERGED * (high - low)),
+                       "harmonic_amplitudes_N": {str(h): a for h, a in steady.order_amplitudes(p.name).items()}}
     return out
