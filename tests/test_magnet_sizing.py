@@ -156,3 +156,16 @@ def test_a_spring_on_a_bore_keeps_its_radius_and_takes_thinner_magnets():
     assert ring.outer_radius == pytest.approx(math.sqrt(r**2 + volume / (2 * math.pi * length)) + t, rel=1e-12)
     # a length the bore's smallest spring does not fit in leaves no spring
     assert Envelope(length=0.5 * length).max_amplitude(24, 0.25, bore) == 0.0
+
+
+def test_on_the_nrel_gearbox_the_hss_reaches_stage_3_and_a_carrier_its_planet_meshes():
+    """With the ring fixed, a planet mesh runs ring-teeth cycles per carrier turn (56 and 93); stage 3's order is
+    the pinion's 24 teeth on the HSS and the wheel's 95 on the IMS; no planet mesh order is whole on the HSS."""
+    from pbmva_exudyn.study.reproduce.industrial_study import reach_rows
+
+    rows = {(shaft, mesh): (order, whole) for shaft, mesh, order, whole in
+            reach_rows(load_model("models/nrel_5mw_gearbox.toml").drivetrain)}
+    assert rows["hss", "stage3"] == ("24", "yes") and rows["wheel3", "stage3"] == ("95", "yes")
+    assert rows["carrier1", "stage1.ring-planet"] == ("56", "yes")
+    assert rows["carrier2", "stage2.sun-planet"] == ("93", "yes")
+    assert all(whole == "no" for (shaft, mesh), (_, whole) in rows.items() if shaft == "hss" and mesh != "stage3")

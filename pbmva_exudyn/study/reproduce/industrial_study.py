@@ -35,17 +35,25 @@ from ...parallel import map_tasks
 
 MODEL = "nrel_5mw_gearbox"
 MESH = "stage3"
-SHAFTS = ("hss", "wheel3", "sun2", "carrier2")
-"""The shafts whose orders are listed: HSS, the IMS (stage-3 wheel), stage 2's sun and carrier."""
+SHAFTS = ("hss", "wheel3", "carrier2", "carrier1")
+"""The shafts whose orders are listed: HSS, the IMS (stage-3 wheel), the stage carriers."""
+
+TIGHT_RADIUS = 0.25
+"""Outer radius of the tighter envelope [m]: a 500 mm ring, where the bore leaves 40 mm of magnet and iron."""
 
 
 def plan(quick: bool) -> dict:
     """Budgets and grids: quick is minutes on 2 cores, full the converged study."""
     if quick:
         return {"combinations": [(24,)], "budget": 10, "speeds": (0.75, 1.0), "torques": (0.5, 1.0),
-                "damping_scales": (0.5, 2.0), "robust_budget": 0}
+                "damping_scales": (0.5, 2.0), "robust_budget": 0, "free": False}
     return {"combinations": [(24,), (24, 48), (24, 48, 72)], "budget": 40, "speeds": (0.625, 0.75, 0.875, 1.0),
-            "torques": (0.25, 0.5, 0.75, 1.0), "damping_scales": (0.5, 2.0), "robust_budget": 20}
+            "torques": (0.25, 0.5, 0.75, 1.0), "damping_scales": (0.5, 2.0), "robust_budget": 20, "free": True}
+
+
+def _with_envelope(model, radius, length):
+    return dataclasses.replace(model, absorber=dataclasses.replace(model.absorber, envelope_radius=radius,
+                                                                  envelope_length=length))
 
 
 def reach_rows(drivetrain, shafts=SHAFTS) -> list:
@@ -100,9 +108,11 @@ def section_industrial(ctx):
     p = plan(ctx.quick)
     options = dict(budget=p["budget"], mesh=MESH, workers=ctx.workers or 1, progress=ctx.progress)
     inside = optimize(model, combinations=p["combinations"], **options)
-    free_model = dataclasses.replace(model, absorber=dataclasses.replace(model.absorber, envelope_radius=None,
-                                                                          envelope_length=None))
-    free = optimize(free_model, combinations=p["combinations"], **options)
+    variants = {"inside": inside,
+                "tight": optimize(_with_envelope(model, TIGHT_RADIUS, model.absorber.envelope_length),
+                                  combinations=p["combinations"], **options)}
+    if p["free"]:
+        variants["free"] = optimize(_with_envelope(model, None, None), combinations=p["combinations"], **options)
     problem, best = inside.problem, inside.best
     tmd = _tmd(problem, sum(best.design.rotor_inertias))
     meshes = _mesh_table(problem, best.design, tmd)
@@ -123,8 +133,7 @@ def section_industrial(ctx):
             "envelope": {"radius_m": problem.envelope.radius, "length_m": problem.envelope.length,
                          "bore_radius_m": problem.geometry.bore_radius, "aspect_ratio": problem.aspect_ratio},
             "original_p2p_N": inside.original_cost,
-            "inside": [_row(c, problem) for c in inside.configurations],
-            "free": [_row(c, free.problem) for c in free.configurations],
+            **{name: [_row(c, r.problem) for c in r.configurations] for name, r in variants.items()},
             "meshes": meshes, "tmd": tmd.to_dict(), "map": op_map, "damping": damping, "robust": robust,
             "warnings": inside.warnings}
     write_json(ctx.path("industrial.json"), data)
@@ -158,16 +167,25 @@ def _report(ctx, model, data):
         f"{env['aspect_ratio']:g}, at most {1e3 * env['radius_m']:.0f} mm outer radius and {1e3 * env['length_m']:.0f} "
         "mm of shaft length for all springs (docs/industrial.md gives the reasoning). Which mesh a spring on a shaft "
         "can reach: its order must be whole there.")
-    report.table(["shaft", "mesh", "first mesh order there", "a spring reaches it"], reach_rows(model.drivetrain))
+    rows = reach_rows(model.drivetrain)
+    report.table(["shaft", "mesh", "first mesh order there", "a spring reaches it"], rows)
+    slower = {c: 1.0 / abs(model.drivetrain.speed_ratios("hss")[c]) for c in ("carrier2", "carrier1")}
+    reached = {}
+    for shaft, mesh, order, whole in rows:
+        if whole == "yes":
+            reached.setdefault(mesh, []).append(f"{shaft} (order {order})")
     report.paragraph(
-        "So the HSS (and the IMS, at order 95) reach stage 3 only; the planetary meshes' orders are whole on no shaft "
-        "(they are counted against the turning carrier), so no PBMVA on a shaft reaches them. The designs minimise "
-        f"the stage-3 contact-force p2p (original {data['original_p2p_N'] / 1e3:.0f} kN); inside the envelope, and "
-        "without it:")
-    header = ["orders", "A [kNm]", "reduction [%]", "magnets [kg]", "outer radius [mm]", "length [mm]",
+        "A spring reaches " + "; ".join(f"{mesh} from {', '.join(on)}" for mesh, on in reached.items())
+        + ". The planet meshes are reached only from their stage's carrier, which turns "
+        + " and ".join(f"{v:.1f}" for v in slower.values())
+        + " times slower than the HSS (stage 2, stage 1): the HSS holds stage 3 alone. The designs minimise the "
+        "stage-3 contact-force p2p (original "
+        f"{data['original_p2p_N'] / 1e3:.0f} kN); in the model's envelope, in a tighter one "
+        f"({1e3 * TIGHT_RADIUS:.0f} mm outer radius)" + (", and without any:" if "free" in data else ":"))
+    header = ["envelope", "orders", "A [kNm]", "reduction [%]", "magnets [kg]", "outer radius [mm]", "length [mm]",
               "rotor J [kg m^2]", "envelope limit", "evaluations"]
-    report.table(header, _design_rows(data["inside"]))
-    report.table(header, _design_rows(data["free"]))
+    report.table(header, [[name, *row] for name in ("inside", "tight", "free") if name in data
+                          for row in _design_rows(data[name])])
     meshes = data["meshes"]
     shown = [m for m in meshes if m == MESH or m.endswith("planet1")]
     report.paragraph(f"Per mesh at the nominal point, the best design inside the envelope and a Den Hartog TMD of "
