@@ -6,7 +6,8 @@
    simulating the span it needs from its static start (the shortest of a few end times within
    1 %) and, for comparison, the same span as the exudyn run.
 2. The same exudyn run with a linear constant-stiffness mesh at the same step: the engine's floor.
-3. The two-stage example's nominal evaluation against the wind-turbine pair's.
+3. The two-stage example's nominal evaluation against the wind-turbine pair's, and the NREL 5 MW
+   gearbox's (its default from the torus start, and time-marching over the settling time).
 4. Design throughput: evaluations per CPU second in one process, and the wall-time speed-up of
    two worker processes on one batch.
 
@@ -109,6 +110,24 @@ def two_stage(repeat, wind_turbine_time):
           f"settling {s['settle_time_s']:.3f} s: {t / wind_turbine_time:.1f}x the wind-turbine pair's")
 
 
+def nrel(wind_turbine_time):
+    """The NREL 5 MW gearbox: the default nominal run (2 generator revolutions from its torus start, the long-time
+    p2p estimate with its error) against plain time-marching over the same window after the settling time."""
+    model = pv.load_model("nrel_5mw_gearbox")
+    op, ctrl = model.operating_point, model.controller
+    rows = [("default (torus start, long-time estimate)", *_cpu(lambda: pv.nominal(model.drivetrain, op, ctrl), 1)),
+            ("time-marching, settling + 2 revolutions", *_cpu(lambda: pv.nominal(model.drivetrain, op, ctrl,
+                                                                                 revolutions=2), 1))]
+    print("\nNREL 5 MW nominal evaluation (one run each)")
+    for name, t, r in rows:
+        metrics = r.mesh_metrics()
+        errors = [m["contact_force_p2p_error_N"] / m["contact_force_p2p_N"] for m in metrics.values()
+                  if "contact_force_p2p_error_N" in m]
+        estimate = f"largest error estimate {100 * max(errors):.1f} % of p2p" if errors else "no error estimate"
+        print(f"  {name:45s} {t:7.2f} s CPU {r.settings['steps']:8d} steps  {t / wind_turbine_time:7.0f}x the pair's"
+              f"  {estimate}")
+
+
 def _evaluate(args):
     problem, amplitude = args
     return simulate(problem, (25, 50, 75), (amplitude, 700.0, 15.0), (-0.918, -0.055, 1.018))
@@ -143,6 +162,7 @@ def main():
     args = parser.parse_args()
     wind_turbine_time = wind_turbine(args.repeat)
     two_stage(max(1, args.repeat // 2), wind_turbine_time)
+    nrel(wind_turbine_time)
     throughput(args.evaluations)
 
 
