@@ -22,11 +22,13 @@ from pathlib import Path
 import pytest
 
 from pbmva_exudyn.absorbers.designs import PbmvaDesign, read_absorber, save_absorber
-from pbmva_exudyn.absorbers.optimization import DEFAULT_BUDGET
+from pbmva_exudyn.absorbers.design_options import OptionError
+from pbmva_exudyn.absorbers.optimization import DEFAULT_BUDGET, optimize
 from pbmva_exudyn.cli import main
 from pbmva_exudyn.cli_commands import COMMANDS
 from pbmva_exudyn.cli_parser import build_parser
 from pbmva_exudyn.cluster import workers_text
+from pbmva_exudyn.drivetrain.files.model_file import load_model
 from pbmva_exudyn.drivetrain.files.model_schema import ORDER
 from pbmva_exudyn.study.commands import sweep_table
 from test_model_file_hardening import PLANETARY
@@ -146,6 +148,9 @@ def test_the_optimizer_refuses_orders_with_the_limit_of_the_absorber_file(tmp_pa
     limit = re.search(r"must be in \[\d+, \d+\]", absorber).group()
     assert limit == ORDER(10 ** 6) and limit in orders
     assert not (tmp_path / "out").exists()
+    # and so does the optimizer of the Python API, before it simulates anything
+    with pytest.raises(OptionError, match=re.escape(f"order 1000000 {ORDER(10 ** 6)}")):
+        optimize(load_model("wind_turbine"), orders=[25, 10 ** 6], combinations="singles", budget=1, progress=False)
     # the highest order it takes is one that the absorber file takes
     save_absorber(PbmvaDesign.from_parameters("fast", [ORDER.high], [100.0], [0.0]), design)
     assert read_absorber(design).orders == (ORDER.high,)

@@ -21,6 +21,7 @@ import numpy as np
 from . import backends
 from .design_problem import COSTS
 from .hot_start import METHODS
+from ..drivetrain.files.model_schema import ORDER
 from ..drivetrain.plant.plant import resolve
 
 HARMONICS = 3
@@ -91,6 +92,10 @@ def check_orders(orders, option="orders") -> tuple:
         raise OptionError(option, list(values), "must be a non-empty list of integers >= 1")
     if len(set(values)) != len(values):
         raise OptionError(option, list(values), "an order is given twice")
+    beyond = next((n for n in values if ORDER(n)), None)
+    if beyond is not None:
+        # a design's file must keep its pole pairs in this range, or simulate --absorber refuses it
+        raise OptionError(option, list(values), f"order {beyond} {ORDER(beyond)} (the pole pairs of a magnetic spring)")
     return tuple(int(n) for n in values)
 
 
