@@ -441,7 +441,7 @@ def _solve_phase(terms, rate, points, mass, damping, stiffness, tolerance, name)
         nonlocal iterations
         iterations += 1
 
-    y, info = scipy.sparse.linalg.gmres(operator, forcing.ravel(), rtol=tolerance, atol=0.0, restart=80,
+    y, info = scipy.sparse.linalg.gmres(operator, forcing.ravel(), rtol=tolerance, atol=0.0, restart=20,
                                         maxiter=20, callback=count, callback_type="pr_norm")
     if info != 0:
         raise SteadyStateError(f"drivetrain {name!r}: the torus harmonic balance did not converge in {iterations} "
