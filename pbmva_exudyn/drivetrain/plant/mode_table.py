@@ -31,6 +31,15 @@ from .plant import resolve
 DOMINANT_SHARE = 0.2
 """A coordinate (or element) dominates a mode with at least this share of its energy [-]."""
 
+EXCESS_COST = 1000.0
+"""Cost of pairing an undamped mode with a damped frequency above its own, per relative excess
+``f_d / f_n - 1``, against at most 1 of modal assurance criterion the pairing by shape gains [-].
+Shapes alone paired the NREL gearbox's 406.7 Hz mode with a 552.3 Hz damped one (its shaft dampers,
+D = 0.01 K, mix its sun and planet modes): physically impossible. Damping that is not proportional
+can still lift a damped frequency a little above its undamped one (order zeta^2: the two-stage
+example's 140.4 Hz mode by 1e-6, the 6-DOF NREL gearbox's double planet mode from 454.9 to 455.5 Hz
+at zeta 0.05), which costs little enough to be kept where nothing else fits."""
+
 
 @dataclass(frozen=True)
 class Mode:
@@ -43,7 +52,9 @@ class Mode:
     frequency : float
         Damped frequency [Hz] (0 for an overdamped or rigid-body mode).
     damping_ratio : float
-        Of the damped eigenvalue paired with this mode by its shape [-]; 1 for an overdamped mode.
+        Of the damped eigenvalue paired with this mode by its shape, its ``frequency`` not above
+        ``natural_frequency`` unless no pairing avoids it (:data:`EXCESS_COST`) [-]; 1 for an
+        overdamped mode.
     kinetic_shares : dict
         Coordinate (shaft or TMD) -> its share of the mode's kinetic energy [-].
     strain_shares : dict
@@ -92,6 +103,9 @@ class ModeTable:
         return {"drivetrain": self.drivetrain, "grounded": list(self.grounded),
                 "modes": [m.to_json() for m in self.modes]}
 
+    def __str__(self) -> str:
+        return self.format()
+
     def format(self) -> str:
         """A text table: one line per mode."""
         header = f"{'mode':>4}  {'f_n [Hz]':>10}  {'f_d [Hz]':>10}  {'zeta [-]':>8}"
@@ -124,21 +138,44 @@ def element_stiffnesses(drivetrain: c.Drivetrain, names: list) -> dict:
 
 
 def _damped_partners(model, shapes, natural) -> list:
-    """For each undamped mode, the damped eigenvalue whose displacement shape is most like it (largest
-    modal assurance criterion, one eigenvalue per mode): with damping that is not proportional the
-    damped frequencies do not keep the undamped order."""
+    """For each undamped mode, its damped eigenvalue: the one whose displacement shape is most like it
+    (largest modal assurance criterion, one eigenvalue per mode), with ``f_d <= f_n`` wherever possible.
+
+    With damping that is not proportional the damped frequencies do not keep the undamped order, so the
+    shapes pair them; but a damped frequency above the undamped one of its row is not that mode's
+    (``f_d = f_n sqrt(1 - zeta^2) <= f_n`` with proportional damping), so such a pair costs
+    :data:`EXCESS_COST` per relative excess: a row has ``f_d > f_n`` only where no pairing avoids
+    it, and then the least excess. Each overdamped mode gives two real eigenvalues and no
+    oscillating one: the modes no oscillating eigenvalue is left for, ``elastic modes - oscillating
+    eigenvalues`` of them, are the overdamped ones (a real eigenvalue, ``frequency`` 0 and damping
+    ratio 1), chosen by the same criterion against the real eigenvectors.
+    """
     eig, vectors = state_eigen(model, vectors=True)
     scale = max(1.0, float(np.max(np.abs(eig))))
     keep = (eig.imag >= -1e-9 * scale) & (np.abs(eig) > 1e-6 * scale)
     eig, displacements = eig[keep], vectors[: len(model.names), keep]
     elastic = np.flatnonzero(natural > 0)
     partners = [0j] * len(natural)
-    if elastic.size and eig.size:
-        overlap = np.abs(shapes[:, elastic].T @ displacements) ** 2
-        mac = overlap / np.outer(np.sum(shapes[:, elastic] ** 2, axis=0), np.sum(np.abs(displacements) ** 2, axis=0))
-        rows, columns = linear_sum_assignment(-mac)
-        for i, j in zip(rows, columns):
-            partners[elastic[i]] = eig[j]
+    if not (elastic.size and eig.size):
+        return partners
+    overlap = np.abs(shapes[:, elastic].T @ displacements) ** 2
+    mac = overlap / np.outer(np.sum(shapes[:, elastic] ** 2, axis=0), np.sum(np.abs(displacements) ** 2, axis=0))
+    oscillating = np.flatnonzero(eig.imag > 1e-9 * scale)
+    real = np.flatnonzero(eig.imag <= 1e-9 * scale)
+    overdamped = max(0, elastic.size - oscillating.size) if real.size else 0
+    # columns: the oscillating eigenvalues, then one "overdamped" column per overdamped mode, whose
+    # likeness to a mode is that of the most alike real eigenvector
+    score = mac[:, oscillating]
+    if overdamped:
+        best = real[np.argmax(mac[:, real], axis=1)]
+        score = np.hstack([score, np.repeat(mac[np.arange(elastic.size), best][:, None], overdamped, axis=1)])
+    # a damped frequency above its row's undamped one costs EXCESS_COST per relative excess
+    excess = np.maximum(0.0, eig.imag[oscillating][None, :] / (2 * np.pi) / natural[elastic][:, None] - 1.0)
+    cost = -score
+    cost[:, : oscillating.size] += EXCESS_COST * excess
+    rows, columns = linear_sum_assignment(cost)
+    for i, j in zip(rows, columns):
+        partners[elastic[i]] = eig[oscillating[j]] if j < oscillating.size else complex(eig[best[i]].real, 0.0)
     return partners
 
 
