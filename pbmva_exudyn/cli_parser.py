@@ -35,7 +35,7 @@ class Parser(argparse.ArgumentParser):
     """argparse with the tool's one-line errors: ``pbmva: error: ...``, exit status 2, no usage block.
 
     An unknown option is reported by the command it was given to, with the closest option it has;
-    an option given where the others take its effect away (:meth:`no_effect`) is refused, naming both.
+    an option given where the others take its effect away (:meth:`Parser.no_effect`) is refused, naming both.
     """
 
     def __init__(self, *args, **kwargs):
