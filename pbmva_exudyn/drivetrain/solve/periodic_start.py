@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from ..description import components as c
-from ..plant.modal import linear_model
+from ..plant.modal import LinearModel, linear_model
 from ..plant.plant import resolve
 from ..plant.statics import InitialState, static_state
 
@@ -50,6 +50,18 @@ def _stiffness_harmonics(mesh, harmonics: int) -> np.ndarray:
     k_m = np.broadcast_to(exact.stiffness_at(s), s.shape)
     spectrum = np.fft.rfft(k_m - mesh.k_ave) / _SAMPLES
     return 2.0 * spectrum[1:harmonics + 1]
+
+
+def controlled_model(drivetrain: c.Drivetrain, drive_shaft: str, gains: tuple) -> LinearModel:
+    """The linear model with the drive's PI controller as a spring ``K_i`` and a damper ``K_p`` to ground on
+    ``drive_shaft`` (``gains``: ``(K_p [Nms/rad], K_i [Nm/rad])``)."""
+    model = linear_model(drivetrain)
+    drive = model.names.index(drive_shaft)
+    kp, ki = gains
+    stiffness, damping = model.stiffness.copy(), model.damping.copy()
+    stiffness[drive, drive] += ki
+    damping[drive, drive] += kp
+    return LinearModel(model.names, model.mass, damping, stiffness)
 
 
 def periodic_start(drivetrain: c.Drivetrain, drive_shaft: str, speed: float, gains: tuple,
@@ -78,14 +90,9 @@ def periodic_start(drivetrain: c.Drivetrain, drive_shaft: str, speed: float, gai
         torques of ``static``.
     """
     static = static_state(drivetrain.with_constant_stiffness(), drive_shaft, speed)
-    model = linear_model(drivetrain)
-    names = model.names
+    model = controlled_model(drivetrain, drive_shaft, gains)
+    names, stiffness, damping = model.names, model.stiffness, model.damping
     index = {name: i for i, name in enumerate(names)}
-    drive = index[drive_shaft]
-    kp, ki = gains
-    stiffness, damping = model.stiffness.copy(), model.damping.copy()
-    stiffness[drive, drive] += ki
-    damping[drive, drive] += kp
     plant = resolve(drivetrain)
     ratios = plant.speed_ratios(drive_shaft)
     q0 = np.array([static.angles[name] for name in names])

@@ -12,11 +12,14 @@ mesh force is ``max F(phi) - min F(phi)`` over the whole torus, a number no fini
 torus grid does; when they have a common period the orbit is a closed curve on it and a window of that
 period is the answer.
 
-``G`` solves ``M (D^2 G) + C (D G) + (K + dK(phi)) G = f(phi)`` with ``D = sum_j f_j d/dphi_j``, here by
-collocation on a grid of ``N_j`` points per phase: ``D`` is diagonal in Fourier (``2 pi i k.f``), ``dK``
-and ``f`` are diagonal on the grid, and GMRES solves the system preconditioned by the mean stiffness
-(``dK = 0``, one ``n x n`` solve per harmonic). The force of a mesh is then evaluated with its exact
-stiffness (its jumps included) on a grid refined along its own phase and on both sides of every jump.
+Each phase's part ``G_j`` solves ``M G_j'' + C G_j' + (K + dK_j(phi_j)) G_j = f_j(phi_j)`` with the other
+phases' meshes at their average stiffness, by collocation on a grid of ``N_j`` points: the time derivative
+is diagonal in Fourier, ``dK_j`` (as cell means, which keep each stiffness jump's place) and ``f_j`` are
+diagonal on the grid, and GMRES solves the system preconditioned by the mean stiffness (one ``n x n`` solve
+per harmonic). ``G = sum_j G_j``: the cross-response of two phases' ripples (second order in the ripple) is
+left out, which is this model's error (docs/steady_state.md measures it). A mesh force is evaluated with its
+exact stiffness on a grid refined along its own phase and on both sides of every jump; the other phases add
+to it independently, so its extremes over the torus are sums of the extremes of 2-D tables.
 
 Example
 -------
@@ -42,10 +45,11 @@ import numpy as np
 import scipy.sparse.linalg
 
 from ..description import components as c
-from ..plant.modal import LinearModel, linear_model, modes
+from ..plant.modal import modes
 from ..plant.plant import resolve
 from ..plant.statics import InitialState, static_state
 from .order_window import as_ratio
+from .periodic_start import controlled_model
 
 HARMONICS = 32
 """Harmonics of every excitation in the grid of its phase [-]: on the wind-turbine pair 16 leave the p2p
@@ -368,15 +372,12 @@ def torus_steady_state(drivetrain: c.Drivetrain, drive_shaft: str, speed: float,
         When GMRES does not converge (a parametric resonance, or a model far from its linear one).
     """
     static = static_state(drivetrain.with_constant_stiffness(), drive_shaft, speed)
-    model = linear_model(drivetrain)
-    names = model.names
+    model = controlled_model(drivetrain, drive_shaft, gains)
+    names, stiffness, damping = model.names, model.stiffness, model.damping
     n = len(names)
     index = {s: i for i, s in enumerate(names)}
-    kp, ki = gains
-    stiffness, damping = model.stiffness.copy(), model.damping.copy()
-    stiffness[index[drive_shaft], index[drive_shaft]] += ki
-    damping[index[drive_shaft], index[drive_shaft]] += kp
-    found = modes(LinearModel(names, model.mass, damping, stiffness))
+    ki = gains[1]
+    found = modes(model)
     ringing = found.natural_frequencies[(found.damping_ratios < 1.0) & (found.natural_frequencies > 0)]
     ringing_hz = float(np.max(ringing, initial=0.0))
     plant = resolve(drivetrain)
