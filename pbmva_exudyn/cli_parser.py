@@ -393,13 +393,18 @@ def _map_design(args):
 
 def optimize_rules(q):
     """The options of ``optimize`` that one kind of design takes and another would drop."""
-    for dest in ("speeds", "torques", "weights", "never_worse"):
-        q.no_effect(dest, _point_design, "a point design simulates the operating point alone (--objective map, "
-                    "weighted or minimax designs over --speeds x --torques)")
+    point = "a point design simulates the operating point alone (--objective map, weighted or minimax designs over " \
+            "--speeds x --torques)"
+    for dest in ("speeds", "torques", "weights"):
+        q.no_effect(dest, _point_design, point)
+    # over damping scales a point design keeps every scale at or below the original
+    q.no_effect("never_worse", lambda a: None if getattr(a, "damping_scales", None) else _point_design(a), point)
     for dest in ("speed", "torque", "combinations", "mesh"):
         q.no_effect(dest, _map_design, "a map design or a schedule takes its points from --speeds and --torques "
                     "and designs one configuration (--orders)")
-    q.no_effect("cost", _map_design, "a map design or a schedule minimises the contact-force p2p")
+    q.no_effect("cost", lambda a: _map_design(a) or ("with --damping-scales" if getattr(a, "damping_scales", None)
+                                                     else None),
+                "a map design, a schedule or a design over damping scales minimises the contact-force p2p")
     schedule = lambda a: "with --schedule" if a.schedule else None  # noqa: E731
     q.no_effect("objective", lambda a: schedule(a) if a.objective != "point" else None,
                 "a schedule designs each torque level at its own operating point")
