@@ -20,6 +20,8 @@ import time
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pbmva_exudyn.absorbers.designs import PbmvaDesign, read_absorber, save_absorber
 from pbmva_exudyn.absorbers.design_options import OptionError
@@ -119,6 +121,19 @@ def test_a_bad_or_idle_option_is_refused_in_one_line_naming_it(tmp_path, argv, w
         assert line.endswith(f"; leave it out (see `pbmva {argv[0]} --help`)")
     if "shipped model" in line:
         assert "(`pbmva models` lists the shipped models)" in line
+
+
+@settings(max_examples=40, deadline=None, database=None)
+@given(st.lists(st.integers(1, 99), min_size=1, max_size=5), st.data())
+def test_a_list_with_an_empty_item_is_refused_naming_the_item(tmp_path_factory, values, data):
+    items = [str(v) for v in values]
+    empty = data.draw(st.integers(0, len(items)))
+    items.insert(empty, data.draw(st.sampled_from(["", " "])))
+    text = ",".join(items)
+    option = data.draw(st.sampled_from([("optimize", "--orders"), ("sweep", "--speeds"), ("sweep", "--torques")]))
+    line = refused([option[0], "wind_turbine", f"{option[1]}={text}"], tmp_path_factory.mktemp("list"))
+    assert line == (f"{option[1]} {text!r}: item {empty + 1} is empty (a value is missing between two ',' or at an "
+                    "end)")
 
 
 @pytest.mark.parametrize("argv", [

@@ -203,11 +203,14 @@ def test_every_shipped_model_and_example_drivetrain_still_loads():
         assert model.drivetrain.speed_ratios(model.operating_point.drive_shaft)
     sys.path.insert(0, str(ROOT / "examples"))
     try:
+        import design_own_gearbox
         import two_stage_gearbox
     finally:
         sys.path.remove(str(ROOT / "examples"))
     ratios = two_stage_gearbox.two_stage_gearbox().speed_ratios("motor")
     assert ratios["output"] == pytest.approx(21 / 63 * 19 / 76, rel=1e-12)
+    helical = design_own_gearbox.helical_stage()
+    assert 0 < helical.speed_ratios(helical.shafts[0])[helical.shafts[-1]] < 1
     nrel = load_model("nrel_5mw_gearbox")
     generator, rotor = nrel.operating_point.drive_shaft, nrel.operating_point.load_shaft
     # the total ratio of the reference gearbox: (1 + 56/19)(1 + 93/18)(95/24)
