@@ -264,7 +264,7 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
         revolution earlier. When the default leaves orders unresolved (a quasi-periodic response: stages
         meshing at incommensurate frequencies) the run starts on the torus of
         :mod:`~pbmva_exudyn.drivetrain.solve.steady_state` with no settling, and its metrics give the long-time
-        extremes with an error estimate; a given number of revolutions is plain time-marching.
+        extremes with an error estimate; a given number of revolutions or end time is plain time-marching.
     order_shaft : str, optional
         Shaft whose revolutions count the window and the orders (default the drive shaft).
     whole_shafts : sequence of str
@@ -306,7 +306,9 @@ def nominal(plant: c.Drivetrain, op: OperatingPoint, controller: ControllerSetti
     # optimiser's path: its golden amplitude by 4.9 %)
     if start not in (None, "torus", "linear"):
         raise ScenarioError(f"start must be 'torus' or 'linear', got {start!r}")
-    steady = _torus(dt, op, pi_gains, solver) if start == "torus" or (unresolved and start is None) else None
+    # a given end time is plain time-marching too, so that a user can always make a long reference run
+    default = unresolved and start is None and end_time is None
+    steady = _torus(dt, op, pi_gains, solver) if start == "torus" or default else None
     quasi_periodic = bool(unresolved) and steady is not None
     if settle_time is not None:
         settle = settle_time
