@@ -249,7 +249,8 @@ def test_a_run_with_unresolved_orders_says_so_in_one_line(capsys):
 
 @pytest.mark.slow
 def test_the_nrel_gearbox_warns_once_for_its_twelve_planet_meshes(capsys):
-    assert main(["simulate", "nrel_5mw_gearbox"]) == 0
+    # the run: 2 generator revolutions hold no whole cycle of the planet meshes (0.58 and 3.81 a turn)
+    assert main(["simulate", "nrel_5mw_gearbox", "--order-shaft", "generator", "--revolutions", "2"]) == 0
     lines = [line for line in capsys.readouterr().err.splitlines() if "no order analysis" in line]
     assert len(lines) == 1 and "for 12 of 13 meshes" in lines[0] and "stage1.sun-planet1" in lines[0]
     assert "stage3" not in lines[0].split("):")[0]
