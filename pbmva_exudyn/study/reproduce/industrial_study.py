@@ -19,7 +19,7 @@ import dataclasses
 
 import numpy as np
 
-from ...absorbers.damping.robust import robust_design, scaled_model
+from ...absorbers.damping.robust import damping_sensitivity, plot_sensitivity, robust_design, scaled_model
 from ...absorbers.design_options import mesh_orders
 from ...absorbers.design_problem import simulate
 from ...absorbers.designs import TmdDesign
@@ -46,9 +46,11 @@ def plan(quick: bool) -> dict:
     """Budgets and grids: quick is minutes on 2 cores, full the converged study."""
     if quick:
         return {"combinations": [(24,)], "budget": 10, "speeds": (0.75, 1.0), "torques": (0.5, 1.0),
-                "damping_scales": (0.5, 2.0), "robust_budget": 0, "free": False}
+                "damping_scales": (0.5, 2.0), "robust_budget": 0, "free": False,
+                "sensitivity_scales": (0.5, 2.0), "sensitivity_budget": 8}
     return {"combinations": [(24,), (24, 48), (24, 48, 72)], "budget": 40, "speeds": (0.625, 0.75, 0.875, 1.0),
-            "torques": (0.25, 0.5, 0.75, 1.0), "damping_scales": (0.5, 2.0), "robust_budget": 20, "free": True}
+            "torques": (0.25, 0.5, 0.75, 1.0), "damping_scales": (0.5, 2.0), "robust_budget": 20, "free": True,
+            "sensitivity_scales": (0.25, 0.5, 2.0, 4.0), "sensitivity_budget": 30}
 
 
 def _with_envelope(model, radius, length):
@@ -136,6 +138,12 @@ def section_industrial(ctx):
             **{name: [_row(c, r.problem) for c in r.configurations] for name, r in variants.items()},
             "meshes": meshes, "tmd": tmd.to_dict(), "map": op_map, "damping": damping, "robust": robust,
             "warnings": inside.warnings}
+    wind = load_model("wind_turbine")
+    data["sensitivity"] = damping_sensitivity(wind, p["sensitivity_scales"], orders=(25,),
+                                              budget=p["sensitivity_budget"], workers=ctx.workers or 1,
+                                              progress=ctx.progress)
+    plot_sensitivity(data["sensitivity"], ctx.path("damping_sensitivity.png"),
+                     title="wind turbine, order 25: reduction against the mesh damping ratio")
     write_json(ctx.path("industrial.json"), data)
     _report(ctx, model, data)
     ctx.results["industrial"] = data
@@ -210,6 +218,15 @@ def _report(ctx, model, data):
         report.paragraph("A design over the damping scales (minimax): " + ", ".join(
             f"{r['damping_scale']:g}x: {r['robust_reduction_percent']:.1f} % (single-damping "
             f"{r['single_reduction_percent']:.1f} %)" for r in data["robust"]["rows"]) + ".")
+    report.paragraph(
+        "The damping sensitivity of the paper's case (wind turbine, order 25; every mesh's damping ratio scaled, the "
+        "design made again at each, started from the nominal one, and the nominal design simulated there):")
+    report.table(["damping scale", "damping ratio", "original p2p [kN]", "A [Nm]", "designed there [%]",
+                  "nominal design [%]"],
+                 [[f"{r['damping_scale']:g}", f"{r['damping_ratio']:.3g}", f"{r['original_p2p_N'] / 1e3:.1f}",
+                   f"{r['amplitudes_Nm'][0]:.0f}", f"{r['reduction_percent']:.1f}",
+                   f"{r['nominal_design_reduction_percent']:.1f}"] for r in data["sensitivity"]])
+    report.figure(ctx.path("damping_sensitivity.png"), "Reduction against the mesh damping ratio (wind turbine)")
     budget = data["plan"]["budget"]
     report.paragraph(f"Budgets: {budget} evaluations per configuration ({'quick' if ctx.quick else 'full'} run): a "
                      "quick run's reductions are lower bounds of what a converged design reaches (the design is the "
