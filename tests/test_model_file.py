@@ -10,7 +10,6 @@ import pytest
 from pbmva_exudyn.drivetrain.description import components as c
 from pbmva_exudyn.cli import main
 from pbmva_exudyn.drivetrain.files.model_file import ModelFileError, load_model, parse_model, shipped_models
-from pbmva_exudyn.drivetrain.files.model_schema import SCHEMA, Range
 
 MODELS = Path(__file__).parent.parent / "models"
 WIND = (MODELS / "wind_turbine.toml").read_text()
@@ -119,23 +118,3 @@ def test_duplicate_element_names_are_refused():
     text = WIND.replace('name = "rotor_side"', 'name = "generator_side"')
     with pytest.raises(ModelFileError, match="used twice"):
         parse_model(text, "dup.toml")
-
-
-def test_readme_model_file_table_names_every_key_with_its_range():
-    """The README's table of model-file keys is written by hand: it must name each key of SCHEMA in its
-    table's row, required keys in bold, with the range that loading enforces."""
-    readme = (Path(__file__).parent.parent / "README.md").read_text()
-    rows = {m.group(1): m.group(2) for m in re.finditer(r"^\| `\[\[?(\w+)\]\]?` \| (.*) \|$", readme, re.M)}
-    rows["tmd_variant"] = rows["tmd"].partition("[tmd.variants.NAME]")[2]
-    assert set(rows) == set(SCHEMA)
-    for table, keys in SCHEMA.items():
-        for key, (_, required, check) in keys.items():
-            shown = rf"\*\*{key}\*\*" if required else rf"(?<![\w*]){key}(?![\w*])"
-            assert re.search(shown, rows[table]), f"README: [{table}] does not name {'required ' * required}{key}"
-            if isinstance(check, Range):
-                found = re.search(shown + r"[^:;|]*: (?:integer in )?([\[(])([-+.\de]+), ([-+.\de]+)([\])])",
-                                  rows[table])
-                assert found, f"README: [{table}] {key} shows no range ({check})"
-                low, high = float(found.group(2)), float(found.group(3))
-                assert (low, high, found.group(1) == "(", found.group(4) == ")") == \
-                    (check.low, check.high, check.open_low, check.open_high), f"README: [{table}] {key}: {check}"

@@ -157,9 +157,11 @@ def test_stiffness_just_after_a_jump_is_the_exact_two_pair_value():
     p = resolve_meshes(load_model(MODELS / "wind_turbine.toml").drivetrain)[0]
     eps, delta = p.contact_ratio, 1e-4
     for cycle in (0, 7):
-        for s, expected in ((delta, _single_pair(delta / eps, eps) + _single_pair((1 + delta) / eps, eps)),
-                            (eps - 1 - delta, _single_pair((eps - 1 - delta) / eps, eps) + _single_pair(1 - delta / eps, eps)),
-                            (eps - 1 + delta, _single_pair((eps - 1 + delta) / eps, eps))):
+        leaving = eps - 1
+        cases = ((delta, _single_pair(delta / eps, eps) + _single_pair((1 + delta) / eps, eps)),
+                 (leaving - delta, _single_pair((leaving - delta) / eps, eps) + _single_pair(1 - delta / eps, eps)),
+                 (leaving + delta, _single_pair((leaving + delta) / eps, eps)))
+        for s, expected in cases:
             assert float(p.stiffness_at(cycle + s)) == pytest.approx(p.k_ave * expected, rel=1e-9), (cycle, s)
 
 
