@@ -1,1 +1,1 @@
-"""The model files shipped with pbmva-exudyn (TOML, SI units); see README "Model files"."""
+"""The model files shipped with pbmva-exudyn (TOML, SI units); see docs/model_files.md."""

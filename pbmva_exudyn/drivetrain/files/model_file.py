@@ -2,7 +2,7 @@
 
 Every problem is one :class:`ModelFileError` naming the file, the key and the value, e.g.
 ``models/x.toml: gear[0].teeth = 3: must be in [5, 1000]``. The keys are listed in the
-README ("Model files") and in :mod:`~pbmva_exudyn.drivetrain.files.model_schema`, where every number
+``docs/model_files.md`` and in :mod:`~pbmva_exudyn.drivetrain.files.model_schema`, where every number
 has a physical range with its reason, so that an accepted file resolves to finite, positive
 stiffnesses and inertias and nothing overflows later. Beyond single values, loading checks
 that names point at gears and shafts, that meshing gears fit each other (module, pressure and
