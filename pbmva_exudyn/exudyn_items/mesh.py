@@ -198,7 +198,7 @@ def add_gear_mesh(mbs, nodes, mesh: MeshParameters, symbolic: bool = True, linea
     if count != len(mesh.shafts):
         raise ValueError(f"gear mesh {mesh.name!r}: its nodes have {count} coordinates, the mesh spans "
                          f"{len(mesh.shafts)} ({', '.join(mesh.shafts)})")
-    return GearMeshItems(_mesh_object(mbs, nodes, mesh, symbolic, linear), nodes, mesh)
+    return GearMeshItems(int(_mesh_object(mbs, nodes, mesh, symbolic, linear)), nodes, mesh)
 
 
 def rigid_node(mbs, body_marker, role: str) -> int:
@@ -325,5 +325,5 @@ def add_rigid_body_gear_mesh(mbs, driver_marker, driven_marker, mesh: MeshParame
     constraint = mbs.AddObject(ei.ObjectConnectorCoordinateVector(
         markerNumbers=markers, scalingMarker0=rows, scalingMarker1=np.eye(3), offset=list(-rows @ reference)))
     spanning = lateral_mesh(mesh)
-    return GearMeshItems(_mesh_object(mbs, [coordinates], spanning, symbolic, linear), (int(coordinates),), spanning,
-                         int(coordinates), int(constraint), int(bodies), rows)
+    return GearMeshItems(int(_mesh_object(mbs, [coordinates], spanning, symbolic, linear)), (int(coordinates),),
+                         spanning, int(coordinates), int(constraint), int(bodies), rows)
