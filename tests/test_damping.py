@@ -97,3 +97,17 @@ def test_damping_sensitivity_redesigns_at_each_scale_from_the_nominal_design(win
         # started from the nominal design, the design made at a damping is at least as good there
         assert r["reduction_percent"] >= r["nominal_design_reduction_percent"] - 1e-9
     assert rows[0]["original_p2p_N"] > rows[2]["original_p2p_N"]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--damping-scales", "0.5,x"], "damping_scales"),
+    (["--damping-scales", "0.5,1", "--schedule"], "--schedule: a design over --damping-scales"),
+])
+def test_bad_robust_design_options_exit_2_in_one_line_before_any_simulation(tmp_path, capsys, args, message):
+    from pbmva_exudyn.cli import main
+
+    assert main(["optimize", "models/wind_turbine.toml", "--orders", "25", "--out", str(tmp_path / "o"),
+                 "--workers", "1", *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and message in err
+    assert not (tmp_path / "o" / "evaluations.jsonl").exists()

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..design_options import model_orders
 from ..design_problem import COSTS, simulate
+from ..load_spectrum import check_grid
 from ..map_design import MapProblem, map_problem, point_tasks
 from ..optimization import optimize, reduction
 from ...drivetrain.plant.damping_models import damping_ratio, scale_mesh_damping
@@ -172,6 +173,8 @@ def robust_design(model, damping_scales, orders=None, *, objective: str = "minim
     -------
     RobustDesign
     """
+    # bad scales are refused before the single-damping design is simulated
+    damping_scales = check_grid("damping_scales", damping_scales)
     conf = tuple(model_orders(model) if orders is None else orders)
     grid = dict(objective=objective, never_worse=never_worse, orders=conf, workers=workers)
     options = dict(combinations=[conf], budget=budget, workers=workers, progress=progress, seed=seed, backend=backend)
