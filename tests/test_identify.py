@@ -1,11 +1,14 @@
 """pbmva identify: the mesh damping ratio fitted to a measured run-up order curve."""
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 
-from pbmva_exudyn.absorbers.damping.identify import model_curve, read_order_curve
+from pbmva_exudyn.absorbers.damping.identify import read_order_curve
+from pbmva_exudyn.analysis.runup import runup_analysis
+from pbmva_exudyn.drivetrain.description import components as c
 from pbmva_exudyn.cli import main
 from pbmva_exudyn.drivetrain.files.model_file import load_model
 
@@ -27,7 +30,12 @@ def test_identification_recovers_0_35_within_5_percent_from_a_curve_with_3_perce
     """Measurement: the run-up simulated at zeta = 0.35, 3 % multiplicative noise; the fit starts from the
     model's own 0.707."""
     model = load_model(short_model)
-    speeds, amplitudes = model_curve(model, 0.35 / 0.707, 25, controlled=True)
+    # the measurement is simulated apart from the fit's own path: the mesh's ratio set to 0.35 by hand
+    plant = dataclasses.replace(model.drivetrain, elements=tuple(dataclasses.replace(e, damping_ratio=0.35)
+                                                    if isinstance(e, c.GearMesh) else e
+                                                    for e in model.drivetrain.elements))
+    measured = runup_analysis("measured", plant, model.operating_point, model.runup, model.controller)
+    speeds, amplitudes = measured.order_map.speed_rpm, measured.order_map.slice(25)
     noisy = amplitudes * (1.0 + 0.03 * np.random.default_rng(7).standard_normal(amplitudes.size))
     csv = tmp_path / "measured.csv"
     csv.write_text("speed_rpm,amplitude_N\n" + "".join(f"{s:.6f},{a:.6f}\n" for s, a in zip(speeds, noisy)))
