@@ -100,16 +100,21 @@ def ring_table(ctx, model, rows, budget):
     """Table 3 again with the rotor inertia of the stated ring geometry instead of eq. 11 as printed."""
     import dataclasses
 
+    from ...absorbers.magnets.magnetic_spring import rotor_inertia
     from ..design_study import run_design_study
 
     ring = dataclasses.replace(model, absorber=dataclasses.replace(model.absorber, inertia_model="ring"))
     ring_rows = {tuple(r["orders"]): r for r in run_design_study(
         ring, combinations="all", budget=budget, workers=ctx.workers, out_dir=ctx.path("table3_ring_inertia"),
         progress=ctx.progress)}
+    # of the same springs: eq. 11 at the ring designs' amplitudes over their ring inertias
+    ratios = [rotor_inertia(a, n, model.absorber.aspect_ratio) / j for r in ring_rows.values()
+              for n, a, j in zip(r["orders"], r["amplitudes_Nm"], r["rotor_inertias_kg_m2"]) if j > 0]
     ctx.report.paragraph(
         "Table 3 under both rotor inertias: eq. 11 as printed (variant 'paper', kg m: a solid cylinder's inertia one "
         "radius short, docs/industrial.md) and the stated ring geometry (variant 'ring', k_AR = 1, magnet a tenth "
-        "of the air-gap radius thick, back iron as thick): the same energy swing, an inertia 5 to 20 times smaller.")
+        "of the air-gap radius thick, back iron as thick): the same energy swing, the printed inertia of a spring "
+        + (f"{min(ratios):.0f} to {max(ratios):.0f} times its ring inertia at these sizes." if ratios else "."))
     ctx.report.table(
         ["orders", "paper [%]", "eq. 11 as printed: reduction [%]", "J [kg m^2]", "ring: reduction [%]",
          "J [kg m^2]", "magnets [kg]", "r air gap [mm]"],
