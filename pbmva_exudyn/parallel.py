@@ -30,7 +30,7 @@ _POLL = 0.1
 """How often :func:`completed` looks for futures cancelled without notice [s]."""
 
 
-def make_executor(workers):
+def make_executor(workers, preload=()):
     """``(executor or None, whether the caller owns it)`` for ``workers``: a count or an Executor.
 
     The optimizer and the sweeps share it: 1 runs in the calling process, a larger count
@@ -44,6 +44,10 @@ def make_executor(workers):
     imports nothing: a function of this package would import all of it (numpy, exudyn)
     before SIGINT is ignored. Before the initializer runs, a worker is shielded by the
     forkserver it is forked from, which starts with SIGINT blocked (:func:`_start_forkserver`).
+
+    ``preload`` names the modules the workers' tasks import: the forkserver imports them once, when
+    this starts it, and every worker is forked with them (scipy and exudyn alone are 2 s of CPU a
+    worker otherwise, at its first task). A forkserver already running keeps the modules it started with.
     """
     if hasattr(workers, "submit"):
         return workers, False
@@ -51,7 +55,7 @@ def make_executor(workers):
         return None, False
     check_main_guard(workers)
     # forkserver: the optimizer threads are already running when the pool starts its workers
-    _start_forkserver()
+    _start_forkserver(preload)
     pool = ProcessPoolExecutor(int(workers), mp_context=multiprocessing.get_context("forkserver"),
                                initializer=signal.signal, initargs=(signal.SIGINT, signal.SIG_IGN))
     _POOLS.add(pool)
@@ -134,8 +138,9 @@ _POOLS = weakref.WeakSet()
 """The process pools :func:`make_executor` made, for :func:`interrupt_stops_pools`."""
 
 
-def _start_forkserver():
-    """Start multiprocessing's forkserver (if it is not running) with SIGINT blocked.
+def _start_forkserver(preload=()):
+    """Start multiprocessing's forkserver (if it is not running) with SIGINT blocked, importing the
+    modules ``preload`` names (with SIGINT still blocked).
 
     Every worker is forked from it and inherits the blocked signal, up to its initializer,
     which ignores SIGINT. A worker forked with Python's own handler instead, as the forkserver
@@ -145,6 +150,7 @@ def _start_forkserver():
     """
     # first the resource tracker the forkserver starts: it unblocks SIGINT when it has started
     multiprocessing.resource_tracker.ensure_running()
+    multiprocessing.forkserver.set_forkserver_preload(list(preload))
     blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         multiprocessing.forkserver.ensure_running()

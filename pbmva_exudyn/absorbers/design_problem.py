@@ -41,6 +41,11 @@ COSTS = {"contact_force_p2p": "contact_force_p2p_N", "transmitted_torque_p2p": "
 
 _KEPT_METRICS = (*COSTS.values(), "contact_force_mean_N", "contact_loss_fraction")
 
+WORKER_MODULES = (__name__, "pbmva_exudyn.signals.order_analysis", "exudyn.itemInterface", "scipy.interpolate",
+                  "scipy.signal")
+"""What :func:`simulate` imports, at the top or on its first call: a process pool's forkserver imports them
+once for all its workers (:func:`~pbmva_exudyn.parallel.make_executor`)."""
+
 
 @dataclass(frozen=True)
 class DesignProblem:
@@ -260,10 +265,12 @@ def simulate(problem: DesignProblem, orders, amplitudes, phases) -> dict:
         record.update(metrics={k: math.inf for k in _KEPT_METRICS}, harmonics_N=None, error=err.cause,
                       error_time_s=err.time)
     else:
-        metrics = r.metrics(problem.cost_mesh, orders=problem.orders)
+        # orders=(): the one order analysis of an evaluation is the harmonics' below
+        metrics = r.metrics(problem.cost_mesh, orders=())
         record.update(metrics={k: metrics[k] for k in _KEPT_METRICS}, harmonics_N=None)
         if problem.worst_of_meshes:
-            record["mesh_metrics"] = {name: {k: m[k] for k in _KEPT_METRICS} for name, m in r.mesh_metrics().items()}
+            record["mesh_metrics"] = {p.name: {k: m[k] for k in _KEPT_METRICS}
+                                      for p in r.meshes for m in (r.metrics(p.name, orders=()),)}
         try:
             spectrum = r.order_amplitudes(r.contact_force[problem.cost_mesh], problem.orders, problem.shaft)
         except ValueError as err:  # the shaft did not turn whole revolutions (held by a spring)

@@ -38,7 +38,7 @@ from . import backends
 from .designs import PbmvaDesign
 from ..drivetrain.build.builder import SolverError
 from ..drivetrain.description.model import require_model
-from .design_problem import DesignProblem, with_originals
+from .design_problem import WORKER_MODULES, DesignProblem, with_originals
 from .evaluation_log import EvaluationLog, Evaluator, design_key, record_key
 from ..drivetrain.solve.step_check import check_step
 from .design_options import OptionError, check_options, check_orders, configurations, model_orders, order_warnings
@@ -304,7 +304,7 @@ def optimize(model, orders=None, combinations="all", *, backend: str = "scipy", 
     # the box holds no amplitude that the envelope would cut at every order
     max_amplitude = problem.max_amplitude(orders, max_amplitude)
     options = backends.BackendOptions(seed=int(seed), tolerance=float(tolerance))
-    executor, own_pool = make_executor(workers)
+    executor, own_pool = make_executor(workers, WORKER_MODULES)
     # original, 2 probes per order, and per configuration its two analytic starts and its budget
     total = 1 + 2 * len(orders) + len(confs) * (2 + budget)
     with EvaluationLog(log_path, problem.fingerprint, resume) as log, _progress_bar(progress, total) as bar, \

@@ -239,7 +239,9 @@ class Result:
 
     def metrics(self, mesh: str | None = None, orders=None) -> dict:
         """Window metrics of the contact force and transmitted torque (JSON-ready, SI units); of a
-        decimated result (:meth:`decimated`) those of its full histories."""
+        decimated result (:meth:`decimated`) those of its full histories. A nominal run adds the
+        amplitudes of ``orders`` (by default the mesh's), and no order analysis for ``orders=()``
+        (a caller that makes its own: each analysis is about 8 % of a design evaluation's CPU)."""
         name = mesh or self.mesh.name
         if self.saved_metrics is not None and orders is None:
             return dict(self.saved_metrics[name])
@@ -267,7 +269,7 @@ class Result:
                        contact_force_p2p_error_N=steady["error_N"], p2p_converged=steady["converged"],
                        transmitted_torque_p2p_Nm=p.driven_radius * steady["p2p_N"],
                        axial_force_p2p_N=float(p.axial_force(steady["p2p_N"])))
-        if self.scenario == "nominal":
+        if self.scenario == "nominal" and (orders is None or len(orders)):
             shaft = self.order_shaft()
             orders = self.default_orders(name) if orders is None else orders
             out["order_shaft"] = shaft
