@@ -264,3 +264,26 @@ def test_model_files_choose_the_bodies(tmp_path):
         load_model(bad)
     assert "model.bodies = 'flexible': must be 'linear' (the linear lateral model) or 'rigid'" in str(err.value)
     assert "\n" not in str(err.value)
+
+
+def test_a_two_stage_gearbox_on_rigid_bodies_has_the_linear_models_modes():
+    """The two-stage example on bearings (a shaft with two meshes, spins alternating, the motor shaft without a
+    gear on its coupling): placed one after the other along x with their gears' pitch points met, the rigid
+    bodies at rest have the linear lateral model's 19 modes within 1e-9."""
+    import os
+    import sys
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from test_sixdof import _stiff_two_stage
+
+    dt = _stiff_two_stage()
+    soft = tuple(dataclasses.replace(b, radial_stiffness=1e-4 * b.radial_stiffness, axial_stiffness=1e-4 * b.axial_stiffness,
+                                     tilting_stiffness=1e-4 * b.tilting_stiffness) for b in dt.of_type(c.Bearing))
+    dt = dt.replace(remove_types=(c.Bearing,), add=soft).with_constant_stiffness()
+    zeros = {s: 0.0 for s in dt.shafts}
+    system = RigidBodySystem(dt, InitialState(dict(zeros), dict(zeros)), "linear")
+    m, k, _ = system.mbs.ComputeLinearizedSystem(exudyn.SimulationSettings(), projectIntoConstraintNullspace=True)[:3]
+    linear = sixdof_linear_model(dt)
+    rigid, reference = _frequencies(m, k), _frequencies(linear.mass, linear.stiffness)
+    assert len(rigid) == len(reference) == 19
+    assert rigid[1:] == pytest.approx(reference[1:], rel=1e-9)
