@@ -218,7 +218,9 @@ def test_a_rigid_mesh_between_two_bodies_of_the_users_own_system():
     held = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=nodes[0], coordinate=5))
     items.add_speed_source(mbs, held, (0.0,), (0.0,))
     mbs.Assemble()
-    mbs.SolveStatic(exudyn.SimulationSettings())
+    settings = exudyn.SimulationSettings()
+    settings.solution.file.write = False  # else exudyn writes solution/ into the working folder
+    mbs.SolveStatic(settings)
     assert float(mbs.GetSensorValues(force)) == pytest.approx(1000.0 / mesh.driven_radius, rel=1e-6)
 
 
