@@ -118,7 +118,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     result = solve(args.spring)
     print(f"contact force p2p {result['contact_force_p2p_N'] / 1e3:.3f} kN over {result['window_s']} s "
-          f"(sampled {result['contact_force_p2p_sampled_N'] / 1e3:.3f} kN, mean {result['contact_force_mean_N'] / 1e3:.3f} kN)")
+          f"(sampled {result['contact_force_p2p_sampled_N'] / 1e3:.3f} kN, "
+          f"mean {result['contact_force_mean_N'] / 1e3:.3f} kN)")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(result, f, indent=2)

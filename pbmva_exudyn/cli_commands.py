@@ -265,7 +265,8 @@ def _optimize_robust(args, model, orders):
         raise InputError(f"{given[0]}: a design over --damping-scales designs one configuration (--orders) at the "
                          "operating point or over --speeds x --torques; leave it out")
     on_map = args.objective != "point"
-    run_robust_design(model, args.out, args.damping_scales, objective="minimax" if args.objective in ("point", "minimax")
+    run_robust_design(model, args.out, args.damping_scales,
+                      objective="minimax" if args.objective in ("point", "minimax")
                       else "weighted", speeds=args.speeds if on_map else (1.0,),
                       torques=args.torques if on_map else (1.0,), weights=args.weights, orders=orders,
                       never_worse=args.never_worse, budget=args.budget, workers=args.workers, resume=args.resume,

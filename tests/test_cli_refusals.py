@@ -77,7 +77,8 @@ OPTIONS = [
      "--speeds '0.5,1' has no effect with --objective point:"),
     (["optimize", "wind_turbine", "--torques", "0.5,1"], "--torques '0.5,1' has no effect with --objective point"),
     (["optimize", "wind_turbine", "--weights", "w.json"], "--weights 'w.json' has no effect with --objective point"),
-    (["optimize", "wind_turbine", "--objective", "map", "--schedule"], "--objective 'map' has no effect with --schedule"),
+    (["optimize", "wind_turbine", "--objective", "map", "--schedule"],
+     "--objective 'map' has no effect with --schedule"),
     (["optimize", "wind_turbine", "--schedule", "--never-worse"], "--never-worse has no effect with --schedule"),
     (["optimize", "wind_turbine", "--schedule", "--resume"], "--resume has no effect with --schedule: a schedule keeps "
                                                              "no evaluation log"),

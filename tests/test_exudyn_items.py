@@ -107,7 +107,8 @@ def test_a_tmd_and_drives_add_their_items():
     ("missing marker", "load torque: marker 5 does not exist (the system has 3 markers)"),
     ("float marker", "magnetic spring: a marker number must be an integer, got 1.0"),
     ("wrong marker kind", "gear mesh 'stage': marker 0 is a NodeCoordinate marker, expected NodeRigid or BodyRigid"),
-    ("one body twice", "gear mesh 'stage': markers 2 and 3 are on one body (node 2); a mesh joins two different bodies"),
+    ("one body twice",
+     "gear mesh 'stage': markers 2 and 3 are on one body (node 2); a mesh joins two different bodies"),
     ("missing body marker", "bearing: marker 17 does not exist (the system has 3 markers)"),
 ])
 def test_bad_input_gives_one_clear_line(case, message):

@@ -167,7 +167,8 @@ def test_a_member_with_a_bearing_needs_a_mass_in_one_line():
 
 
 def test_a_negative_bearing_stiffness_is_named_at_its_key():
-    text = open(MODEL).read().replace("planet_bearing_stiffness_N_per_m = 1e8", "planet_bearing_stiffness_N_per_m = -1.0")
+    text = open(MODEL).read().replace("planet_bearing_stiffness_N_per_m = 1e8",
+                                      "planet_bearing_stiffness_N_per_m = -1.0")
     with pytest.raises(ModelFileError) as err:
         parse_model(text, "lp.toml")
     assert "planetary[0].planet_bearing_stiffness_N_per_m" in str(err.value)

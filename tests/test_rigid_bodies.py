@@ -118,14 +118,16 @@ def test_spinning_rigid_bodies_have_the_campbell_models_modes(model, rpm):
     m, k, d = system.mbs.ComputeLinearizedSystem(exudyn.SimulationSettings(), projectIntoConstraintNullspace=True)[:3]
     linear = sixdof_linear_model(dt)
     rigid = _damped_frequencies(m, k, d)
-    reference = _damped_frequencies(linear.mass, linear.stiffness, linear.damping + speed * gyroscopic_matrix(dt, "fast"))
+    gyroscopic = speed * gyroscopic_matrix(dt, "fast")
+    reference = _damped_frequencies(linear.mass, linear.stiffness, linear.damping + gyroscopic)
     assert len(rigid) == len(reference) == 11
     assert rigid == pytest.approx(reference, rel=1e-9)
 
 
 def _damped_frequencies(mass, stiffness, damping):
     n = len(mass)
-    state = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(mass, stiffness), -np.linalg.solve(mass, damping)]])
+    state = np.block([[np.zeros((n, n)), np.eye(n)],
+                      [-np.linalg.solve(mass, stiffness), -np.linalg.solve(mass, damping)]])
     eig = np.linalg.eigvals(state)
     return np.sort(eig.imag[eig.imag > 1e-3]) / (2 * math.pi)
 
@@ -279,7 +281,8 @@ def test_a_two_stage_gearbox_on_rigid_bodies_has_the_linear_models_modes():
     from test_sixdof import _stiff_two_stage
 
     dt = _stiff_two_stage()
-    soft = tuple(dataclasses.replace(b, radial_stiffness=1e-4 * b.radial_stiffness, axial_stiffness=1e-4 * b.axial_stiffness,
+    soft = tuple(dataclasses.replace(b, radial_stiffness=1e-4 * b.radial_stiffness,
+                                     axial_stiffness=1e-4 * b.axial_stiffness,
                                      tilting_stiffness=1e-4 * b.tilting_stiffness) for b in dt.of_type(c.Bearing))
     dt = dt.replace(remove_types=(c.Bearing,), add=soft).with_constant_stiffness()
     zeros = {s: 0.0 for s in dt.shafts}

@@ -54,7 +54,8 @@ class ScheduledPbmva:
         for t, d in zip(self.torques, self.levels):
             if (d.shaft, d.orders, d.aspect_ratio, d.include_rotor_inertia, d.geometry) != (
                     first.shaft, first.orders, first.aspect_ratio, first.include_rotor_inertia, first.geometry):
-                raise ValueError(f"the level at {t:g} Nm differs from the first in shaft, orders, aspect ratio, magnet geometry or "
+                raise ValueError(f"the level at {t:g} Nm differs from the first in shaft, orders, aspect ratio, "
+                                 f"magnet geometry or "
                                  "rotor-inertia switch")
 
     @property

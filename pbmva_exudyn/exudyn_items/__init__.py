@@ -39,7 +39,8 @@ from .mesh import GearMeshItems, add_gear_mesh, add_rigid_body_gear_mesh, pair_m
 from .sensors import add_mesh_deflection_sensor, add_mesh_force_sensor, mesh_force_history
 from .tmd import TmdItems, add_torsional_tmd
 
-__all__ = ["BearingItems", "GearMeshItems", "MagneticSpringItems", "TmdItems", "add_bearing", "add_gear_mesh", "add_shaft_bearings",
+__all__ = ["BearingItems", "GearMeshItems", "MagneticSpringItems", "TmdItems", "add_bearing", "add_gear_mesh",
+           "add_shaft_bearings",
            "add_load_torque", "add_magnetic_spring", "add_mesh_deflection_sensor", "add_mesh_force_sensor",
            "add_pi_speed_motor", "add_rigid_body_gear_mesh", "add_speed_source", "add_torsional_tmd",
            "mesh_force_history", "pair_mesh"]

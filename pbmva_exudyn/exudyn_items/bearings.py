@@ -99,7 +99,8 @@ def support_points(bearings) -> list:
     = C``, ``k_1 s_1^2 + k_2 s_2^2 = T``. Two points that carry both stiffness and damping exist when the six
     equations have a positive solution; otherwise a stiffness pair and a damping pair (four points).
 
-    >>> points = support_points([(0.0, 8.2e8, 1.3e8, 1.7e5, 4.2e4, 453.0, 34.3), (0.3, 4.65e8, 6.7e7, 1.7e5, 4.2e4, 453.0, 34.3)])
+    >>> points = support_points([(0.0, 8.2e8, 1.3e8, 1.7e5, 4.2e4, 453.0, 34.3),
+    ...                          (0.3, 4.65e8, 6.7e7, 1.7e5, 4.2e4, 453.0, 34.3)])
     >>> len(points)
     2
     """

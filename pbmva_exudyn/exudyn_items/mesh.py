@@ -212,7 +212,8 @@ def rigid_node(mbs, body_marker, role: str) -> int:
     data = checks.marker(mbs, body_marker, role, ("NodeRigid", "BodyRigid"))
     node = data["nodeNumber"] if "nodeNumber" in data else mbs.GetObject(data["bodyNumber"]).get("nodeNumber")
     if node is None:
-        raise TypeError(f"{role}: marker {int(body_marker)} is on body {data['bodyNumber']}, which has no rigid-body node")
+        raise TypeError(f"{role}: marker {int(body_marker)} is on body {data['bodyNumber']}, "
+                        "which has no rigid-body node")
     kind = checks.node_type(mbs, node, role)
     if kind != RIGID_NODE:
         raise TypeError(f"{role}: marker {int(body_marker)} is on a {kind} node; the mesh needs a NodeRigidBodyRxyz "

@@ -218,7 +218,8 @@ def _dofs(v):
 
 
 def _bodies(v):
-    return None if v in ("linear", "rigid") else "must be 'linear' (the linear lateral model) or 'rigid' (exudyn rigid bodies)"
+    return None if v in ("linear", "rigid") else ("must be 'linear' (the linear lateral model) "
+                                                  "or 'rigid' (exudyn rigid bodies)")
 
 
 def _damping_model(v):

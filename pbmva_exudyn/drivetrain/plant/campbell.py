@@ -41,7 +41,6 @@ import numpy as np
 import scipy.linalg
 
 from ..description import components as c
-from ..description.bearings import LATERAL
 from ..description.settings import RPM
 from .lateral_model import coordinate_kind, gyroscopic_matrix, lateral_model, sixdof_linear_model
 from .plant import resolve
@@ -56,7 +55,8 @@ LATERAL_SHARE = 0.01
 """... and when its shafts' lateral motion has at least this share of its kinetic energy [-]."""
 
 KINDS = ("torsional", "lateral", "axial", "tilting")
-"""The kinds of motion of a mode's kinetic energy (:func:`~pbmva_exudyn.drivetrain.plant.lateral_model.coordinate_kind`)."""
+"""The kinds of motion of a mode's kinetic energy
+(:func:`~pbmva_exudyn.drivetrain.plant.lateral_model.coordinate_kind`)."""
 
 
 @dataclass(frozen=True)
