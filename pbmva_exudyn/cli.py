@@ -49,8 +49,6 @@ def _configure_logging(level):
     package.propagate = False
 
 
-
-
 def _check_before_run(args):
     """The options that have no effect with the others given, the worker count and every output path
     (its suffix, folder and rights) of the command, before anything runs or is written."""
