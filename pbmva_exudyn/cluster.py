@@ -231,6 +231,10 @@ def dask_client(workers: int | None = None, scheduler: str | None = None, timeou
         return
     from distributed import Client, LocalCluster
 
+    from .parallel import check_main_guard
+
+    # a LocalCluster's worker processes run an unguarded script's top level again, as a pool's do
+    check_main_guard(int(workers or os.cpu_count() or 1))
     # silent but for critical errors: a worker whose scheduler closes first logs a failed heartbeat as an
     # error, and a failed task reaches the study as its exception anyway. Without a dashboard the scheduler
     # still serves its health page, by default on port 8787 (with a warning when another cluster has it)

@@ -159,7 +159,14 @@ def _run_script(tmp_path, body):
         pv.sweep_systems(model, {"original": model.drivetrain}, (0.5, 1.0), (1.0,), workers=2, progress=False)
 
     main()
-    """], ids=["optimize", "sweep-in-a-function"])
+    """,
+    """
+    print("top level ran")
+    from pbmva_exudyn.cluster import executor
+
+    with executor("dask", 2) as workers:
+        pass
+    """], ids=["optimize", "sweep-in-a-function", "dask-local-cluster"])
 def test_a_script_without_main_guard_stops_at_once_with_one_line(tmp_path, body):
     done = _run_script(tmp_path, body)
     lines = done.stderr.strip().splitlines()
