@@ -239,3 +239,11 @@ def test_which_scripts_the_main_guard_check_refuses(tmp_path, script, refused):
     done = subprocess.run([sys.executable, str(path)], capture_output=True, text=True, timeout=60)
     assert done.returncode == (1 if refused else 0), done.stderr
     assert ("if __name__" in done.stderr) == refused
+
+
+def test_a_scenario_given_a_model_says_what_to_pass():
+    model = pv.load_model("wind_turbine")
+    with pytest.raises(TypeError, match=r"got a Model \(of a pv.Model m: m.drivetrain, m.operating_point"):
+        pv.nominal(model, model.operating_point)
+    with pytest.raises(TypeError, match="at a pv.OperatingPoint, got a ControllerSettings"):
+        pv.runup(model.drivetrain, model.controller)

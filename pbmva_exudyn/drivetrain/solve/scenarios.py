@@ -61,6 +61,12 @@ class ScenarioError(ValueError):
 
 
 def _check_operating_point(plant: c.Drivetrain, op: OperatingPoint):
+    # a script that hands over its pv.Model whole would otherwise fail deep inside with an AttributeError
+    hint = " (of a pv.Model m: m.drivetrain, m.operating_point, m.controller)" if hasattr(plant, "drivetrain") else ""
+    if not isinstance(plant, c.Drivetrain):
+        raise TypeError(f"a scenario runs a pv.Drivetrain at a pv.OperatingPoint, got a {type(plant).__name__}{hint}")
+    if not isinstance(op, OperatingPoint):
+        raise TypeError(f"a scenario runs at a pv.OperatingPoint, got a {type(op).__name__}")
     for key, shaft in (("drive_shaft", op.drive_shaft), ("load_shaft", op.load_shaft)):
         if shaft not in plant.shafts:
             raise ScenarioError(f"{key} {shaft!r} is not a shaft of {plant.name!r} (shafts: {plant.shafts})")
