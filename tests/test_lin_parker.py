@@ -267,3 +267,13 @@ def test_a_star_stage_on_stiff_bearings_gives_its_torsional_modes():
     turn = np.zeros(len(model.names))
     turn[model.names.index("stage.carrier.spin")] = 1.0
     assert turn @ model.mass @ turn == pytest.approx(star.body_inertia("carrier"), rel=1e-12)
+
+
+def test_only_the_mode_that_strains_nothing_is_called_rigid_body():
+    # the planet mode at 5964 Hz spreads its strain below the 20 % of a dominant element; the table used to
+    # call it a rigid-body mode
+    table = sixdof_mode_table(load_model(MODEL).drivetrain)
+    rows = table.format().splitlines()[1:]
+    rigid = [row for row in rows if "rigid-body" in row]
+    assert len(rigid) == 1 and [m.natural_frequency for m in table.modes if not m.strain_shares] == [0.0]
+    assert all(row.split()[1] == "0" for row in rigid)

@@ -112,8 +112,11 @@ class ModeTable:
         lines = [header + "  dominant shafts / strained elements"]
         for i, m in enumerate(self.modes, 1):
             shafts = ", ".join(f"{s} {100 * m.kinetic_shares[s]:.0f} %" for s in m.dominant_shafts())
-            elements = ", ".join(f"{e} {100 * m.strain_shares[e]:.0f} %" for e in m.dominant_elements())
-            what = shafts + (f" / {elements}" if elements else " (rigid-body mode)")
+            # a mode whose strain is spread thin still names its largest element: only a mode that strains
+            # nothing (no strain shares) is a rigid-body mode
+            strained = m.dominant_elements() or m.dominant_elements(0.0)[:1]
+            elements = ", ".join(f"{e} {100 * m.strain_shares[e]:.0f} %" for e in strained)
+            what = shafts + (f" / {elements}" if m.strain_shares else " (rigid-body mode)")
             zeta = ">= 1" if m.overdamped else f"{m.damping_ratio:.4f}"
             lines.append(f"{i:>4}  {m.natural_frequency:>10.4g}  {m.frequency:>10.4g}  {zeta:>8}  {what}")
         return "\n".join(lines)
