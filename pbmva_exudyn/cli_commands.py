@@ -393,8 +393,9 @@ def cmd_campbell(args):
     from .files import write_json
 
     model = _load(args)
+    items = _items(args.speeds, "--speeds")
     try:
-        speeds = [float(s) for s in args.speeds.split(",")]
+        speeds = [float(s) for s in items]
     except ValueError:
         raise InputError(f"--speeds {args.speeds!r}: must be numbers [rpm] separated by commas") from None
     if any(not (math.isfinite(s) and 0 <= s <= 1e5) for s in speeds) or speeds != sorted(set(speeds)):

@@ -107,6 +107,7 @@ def test_cli_writes_the_diagram(tmp_path, capsys):
 @pytest.mark.parametrize("argv, message", [
     (["campbell", "wind_turbine_bearings", "--speeds", "500,0"], "--speeds '500,0': must be rising"),
     (["campbell", "wind_turbine_bearings", "--speeds", "0,fast"], "--speeds '0,fast': must be numbers"),
+    (["campbell", "wind_turbine_bearings", "--speeds", "0,,500"], "--speeds '0,,500': item 2 is empty"),
     (["campbell", "wind_turbine", "--speeds", "0,500"], "its bearings do not hold shaft"),
 ])
 def test_cli_bad_input_is_one_line(argv, message, capsys):
