@@ -110,7 +110,8 @@ class DesignProblem:
             raise ValueError(f"--mesh {mesh!r}: not a mesh of {model.name!r} (meshes: {', '.join(names)})")
         return cls(model.drivetrain, op, model.controller, ab.shaft,
                    tuple(ab.orders if orders is None else orders), ab.aspect_ratio, inertia,
-                   SolverSettings(dofs=model.dofs, bodies=model.bodies), mesh=mesh, geometry=geometry_of(ab), envelope=envelope_of(ab))
+                   SolverSettings(dofs=model.dofs, bodies=model.bodies), mesh=mesh, geometry=geometry_of(ab),
+                   envelope=envelope_of(ab))
 
     @property
     def worst_of_meshes(self) -> bool:

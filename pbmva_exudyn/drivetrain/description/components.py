@@ -260,10 +260,7 @@ class Drivetrain:
                 raise DrivetrainError(i, e, "shaft_b", "a shaft spring joins two shafts, not a shaft to itself")
             if isinstance(e, Bearing) and e.problems():
                 raise DrivetrainError(i, e, *e.problems())
-        links, reached = self._links(), set()
-        for shaft in self.shafts:
-            if shaft not in reached:
-                reached |= self._ratios_from(shaft, links).keys()
+        self.senses()  # walks every loop of meshes, springs and stages, and refuses one that cannot turn
 
     def _check_meshes(self):
         """Each mesh joins two gears on two shafts, and no two meshes the same two gears."""
@@ -332,8 +329,26 @@ class Drivetrain:
             links[ends[1]].append((ends[0], 1.0 / ratio, sense, i))
         return links
 
-    def _ratios_from(self, reference: str, links: dict) -> dict:
-        """Speed over ``reference``'s of every shaft connected to it, each link checked against the others.
+    def senses(self) -> dict[str, int]:
+        """Shaft -> its sense of rotation (+1 or -1) seen along the common direction of the parallel
+        axes, the first shaft of each connected part turning +1: a [[mesh]] (an external pair) reverses
+        it, a shaft spring keeps it, a planetary stage's coordinates share one (the sense of the stage axis).
+
+        Example
+        -------
+        >>> from pbmva_exudyn.drivetrain.files.model_file import load_model
+        >>> load_model("models/wind_turbine.toml").drivetrain.senses()
+        {'fast': 1, 'slow': -1}
+        """
+        links, senses = self._links(), {}
+        for shaft in self.shafts:
+            if shaft not in senses:
+                senses.update(self._ratios_from(shaft, links)[1])
+        return senses
+
+    def _ratios_from(self, reference: str, links: dict) -> tuple[dict, dict]:
+        """Speed over ``reference``'s, and sense of rotation, of every shaft connected to it, each link
+        checked against the others.
 
         A loop closes only if the product of its signed ratios is 1: the sizes of the speed ratios
         agree one way round and the other, and so do the senses of rotation (three external gears in
@@ -376,7 +391,7 @@ class Drivetrain:
                     f"closes a loop of meshes and shaft springs whose senses of rotation disagree: shaft {other!r} "
                     f"turns {_SENSE_WORDS[physical > 0]} {reference!r} one way round and {_SENSE_WORDS[new > 0]} it "
                     "the other (the product of the signed speed ratios round the loop is -1: its gears cannot turn)")
-        return ratios
+        return ratios, senses
 
     def __getitem__(self, name: str):
         return self._by_name[name]
@@ -413,7 +428,7 @@ class Drivetrain:
         ValueError
             If a shaft is not connected to ``reference`` by meshes or shaft springs.
         """
-        ratios = self._ratios_from(reference, self._links())
+        ratios, _ = self._ratios_from(reference, self._links())
         missing = [s for s in self.shafts if s not in ratios]
         if missing:
             raise ValueError(f"drivetrain {self.name!r}: shafts {missing} are not connected to {reference!r}")

@@ -152,32 +152,6 @@ class LateralModel:
         return slice(5 * i, 5 * i + 5)
 
 
-def spin_signs(drivetrain: c.Drivetrain) -> dict:
-    """Shaft -> its direction of rotation about the housing's z axis: external meshes reverse it."""
-    signs, todo = {}, []
-    for shaft in drivetrain.shafts:
-        if shaft in signs:
-            continue
-        signs[shaft] = 1.0
-        todo.append(shaft)
-        while todo:
-            here = todo.pop()
-            for e in drivetrain.of_type(c.GearMesh, c.ShaftSpring, c.PlanetaryStage):
-                if isinstance(e, c.PlanetaryStage):
-                    # one common sense of the stage axis for all its angles
-                    links = [(here, other) for other in e.coordinates if here in e.coordinates]
-                else:
-                    ends = ((drivetrain[e.driver].shaft, drivetrain[e.driven].shaft) if isinstance(e, c.GearMesh)
-                            else (e.shaft_a, e.shaft_b))
-                    links = [ends, ends[::-1]]
-                flip = -1.0 if isinstance(e, c.GearMesh) else 1.0
-                for a, b in links:
-                    if a == here and b not in signs:
-                        signs[b] = flip * signs[a]
-                        todo.append(b)
-    return signs
-
-
 def mesh_rows(drivetrain: c.Drivetrain, mesh: c.GearMesh, sign: float, origins: dict) -> tuple:
     """``(row of the driver's shaft, row of the driven's)`` of a mesh's deflection over their lateral coordinates.
 
@@ -411,7 +385,7 @@ def lateral_model(drivetrain: c.Drivetrain, time_domain: bool = True) -> Lateral
     for i, shaft in enumerate(shafts):
         block = slice(5 * i, 5 * i + 5)
         mass[block, block], stiffness[block, block], damping[block, block] = _shaft_body(drivetrain, shaft)
-    signs = spin_signs(drivetrain)
+    signs = drivetrain.senses()
     origins = {s: shaft_origin(drivetrain, s) for s in shafts}
     rows, spin_mass, supports = {}, {}, []
     for mesh in drivetrain.of_type(c.GearMesh):
@@ -485,11 +459,12 @@ def gyroscopic_matrix(drivetrain: c.Drivetrain, reference: str) -> np.ndarray:
     :func:`sixdof_linear_model` with ``reference`` turning at ``w`` [rad/s].
 
     A shaft body spinning at ``W`` about the housing's z axis (its speed from the ratios times its
-    sense, :func:`spin_signs`) with polar inertia ``J_p`` (:func:`polar_inertia`) has the angular
-    momentum ``J_p W (tilt_y, -tilt_x, 1)`` plus its tilting rates' ``J_d (tilt_x', tilt_y', 0)``, so
-    its tilting equations gain ``J_p W tilt_y'`` and ``-J_p W tilt_x'``: ``G = J_p W [[0, 1], [-1, 0]]``
-    on ``(tilt_x, tilt_y)``, skew, no work done. Planetary stages' planar coordinates have no tilts and
-    no speed terms (the carrier frame's Coriolis and centripetal terms are left out).
+    sense, :meth:`~pbmva_exudyn.drivetrain.description.components.Drivetrain.senses`) with polar
+    inertia ``J_p`` (:func:`polar_inertia`) has the angular momentum ``J_p W (tilt_y, -tilt_x, 1)`` plus
+    its tilting rates' ``J_d (tilt_x', tilt_y', 0)``, so its tilting equations gain ``J_p W tilt_y'``
+    and ``-J_p W tilt_x'``: ``G = J_p W [[0, 1], [-1, 0]]`` on ``(tilt_x, tilt_y)``, skew, no work done.
+    Planetary stages' planar coordinates have no tilts and no speed terms (the carrier frame's Coriolis
+    and centripetal terms are left out).
     """
     names = sixdof_linear_model(drivetrain).names
     lateral = lateral_model(drivetrain, time_domain=False)
