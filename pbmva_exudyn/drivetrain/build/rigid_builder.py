@@ -141,18 +141,25 @@ class SixDofSystem(BuiltSystem):
                                                                     self.lateral.origins[s.shaft])))
         return out
 
-    def energy(self, raw) -> np.ndarray:
-        """Kinetic plus elastic energy of the shafts, TMDs, meshes (at ``K_ave``), shaft springs and
-        lateral bodies at each sample [J] (the conserved quantity without damping, drives or ripple)."""
+    def _torsional_elements_energy(self, raw) -> np.ndarray:
+        """Energy of the TMDs (their ring's motion and spring), shaft springs and meshes (at ``K_ave``) at
+        each sample [J]: the part both levels' :meth:`energy` share."""
         q, w = raw.angles, raw.speeds
-        plant = self.plant
-        total = sum(0.5 * plant.inertias[s] * w[s] ** 2 for s in self.drivetrain.shafts)
+        total = 0.0
         for t in self.drivetrain.of_type(c.TunedMassDamper):
             total = total + 0.5 * t.inertia * w[t.name] ** 2 + 0.5 * t.stiffness * (q[t.name] - q[t.shaft]) ** 2
         for s in self.drivetrain.of_type(c.ShaftSpring):
             total = total + 0.5 * s.stiffness * (q[s.shaft_a] - q[s.shaft_b]) ** 2
         for p in self.meshes:
             total = total + 0.5 * p.k_ave * p.deflection(q) ** 2
+        return total
+
+    def energy(self, raw) -> np.ndarray:
+        """Kinetic plus elastic energy of the shafts, TMDs, meshes (at ``K_ave``), shaft springs and
+        lateral bodies at each sample [J] (the conserved quantity without damping, drives or ripple)."""
+        w = raw.speeds
+        total = sum(0.5 * self.plant.inertias[s] * w[s] ** 2 for s in self.drivetrain.shafts)
+        total = total + self._torsional_elements_energy(raw)
         lateral, (x, x_t) = self.lateral, self.physical(raw)
         total = total + 0.5 * np.einsum("is,ij,js->s", x_t, lateral.mass, x_t)
         return total + 0.5 * np.einsum("is,ij,js->s", x, lateral.stiffness, x)
@@ -342,13 +349,7 @@ class RigidBodySystem(SixDofSystem):
         for s in self.drivetrain.shafts:
             if s not in raw.bodies:
                 total = total + 0.5 * self.plant.inertias[s] * raw.speeds[s] ** 2
-        q, w = raw.angles, raw.speeds
-        for t in self.drivetrain.of_type(c.TunedMassDamper):
-            total = total + 0.5 * t.inertia * w[t.name] ** 2 + 0.5 * t.stiffness * (q[t.name] - q[t.shaft]) ** 2
-        for s in self.drivetrain.of_type(c.ShaftSpring):
-            total = total + 0.5 * s.stiffness * (q[s.shaft_a] - q[s.shaft_b]) ** 2
-        for p in self.meshes:
-            total = total + 0.5 * p.k_ave * p.deflection(q) ** 2
+        total = total + self._torsional_elements_energy(raw)
         x, _ = self.physical(raw)
         return total + 0.5 * np.einsum("is,ij,js->s", x, self.lateral.stiffness, x)
 
