@@ -19,7 +19,9 @@ import logging
 import os
 import sys
 
-from .cli_commands import COMMANDS, EXIT_SOLVER, InputError, _failed
+from .cli_commands import (EXIT_SOLVER, InputError, _failed, cmd_check, cmd_identify, cmd_optimize, cmd_reproduce,
+                           cmd_runup, cmd_simulate, cmd_sweep, cmd_tmd)
+from .cli_model_commands import cmd_campbell, cmd_draw, cmd_models, cmd_modes, cmd_stiffness
 from .cli_parser import EXIT_INPUT, WORKER_CAP, build_parser
 
 EXIT_INTERRUPTED = 130
@@ -27,6 +29,12 @@ EXIT_BROKEN_PIPE = 141
 """128 + SIGPIPE: the status of a tool that SIGPIPE ended."""
 
 logger = logging.getLogger(__name__)
+
+COMMANDS = {"stiffness": cmd_stiffness, "simulate": cmd_simulate, "draw": cmd_draw, "tmd": cmd_tmd,
+            "optimize": cmd_optimize, "runup": cmd_runup, "sweep": cmd_sweep, "reproduce": cmd_reproduce,
+            "models": cmd_models, "check": cmd_check, "modes": cmd_modes, "campbell": cmd_campbell,
+            "identify": cmd_identify}
+"""Command name -> its function."""
 
 _HANDLER_NAME = "pbmva-cli"
 

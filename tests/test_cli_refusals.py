@@ -27,7 +27,7 @@ from pbmva_exudyn.absorbers.designs import PbmvaDesign, read_absorber, save_abso
 from pbmva_exudyn.absorbers.design_options import OptionError
 from pbmva_exudyn.absorbers.optimization import DEFAULT_BUDGET, optimize
 from pbmva_exudyn.cli import main
-from pbmva_exudyn.cli_commands import COMMANDS
+from pbmva_exudyn.cli import COMMANDS
 from pbmva_exudyn.cli_parser import build_parser
 from pbmva_exudyn.cluster import workers_text
 from pbmva_exudyn.drivetrain.files.model_file import load_model

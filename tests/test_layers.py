@@ -21,7 +21,7 @@ LAYERS = [
     ("pbmva_exudyn.absorbers.damping",),  # damping sensitivity, robust design, identification from run-ups
     ("pbmva_exudyn.study", "pbmva_exudyn.testing"),  # design and map studies, the commands' studies, checks
     ("pbmva_exudyn.study.reproduce",),  # the paper study's sections and its report
-    ("pbmva_exudyn.cli", "pbmva_exudyn.cli_commands", "pbmva_exudyn.cli_parser",
+    ("pbmva_exudyn.cli", "pbmva_exudyn.cli_commands", "pbmva_exudyn.cli_model_commands", "pbmva_exudyn.cli_parser",
      "pbmva_exudyn.__main__"),  # the command line
 ]
 
